@@ -1,0 +1,252 @@
+//! Tests of the whole coupling model: conservation across the seam and the analytic
+//! uniform-flow case.
+
+use super::*;
+use proptest::prelude::*;
+use protocol::case::Case;
+
+const CASE: &str = r#"
+    [run]
+    dt_s = 1e-3
+    end_time_s = 0.1
+    [tank]
+    min_m = [0, 0, 0]
+    max_m = [1, 1, 1]
+    [fluid]
+    particle_diameter_m = 0.01
+    [[material]]
+    name = "wood"
+    youngs_modulus_pa = 1e9
+    poisson_ratio = 0.3
+    density_kg_m3 = 500
+    [[member]]
+    name = "a"
+    start_m = [0.5, 0.5, 0.0]
+    end_m = [0.5, 0.5, 0.3]
+    section = { width_m = 0.05, depth_m = 0.05 }
+    material = "wood"
+    [[member]]
+    name = "b"
+    start_m = [0.2, 0.2, 0.1]
+    end_m = [0.6, 0.3, 0.2]
+    section = { width_m = 0.02, depth_m = 0.04 }
+    material = "wood"
+"#;
+
+fn case(extra: &str) -> Case {
+    Case::parse(&format!("{CASE}\n{extra}")).unwrap()
+}
+
+fn seg(
+    id: u64,
+    member: u64,
+    x0: [f64; 3],
+    x1: [f64; 3],
+    v: [f64; 3],
+    flags: u64,
+) -> ElementSegment {
+    ElementSegment {
+        element_id: id,
+        member_index: member,
+        flags,
+        x0_m: x0,
+        x1_m: x1,
+        v0_m_s: v,
+        v1_m_s: [0.0; 3],
+        section_axis_x: [1.0, 0.0, 0.0],
+        section_size_m: [0.05, 0.05],
+    }
+}
+
+fn sum_reactions(r: &[PointReaction]) -> V3 {
+    r.iter().fold(V3::zeros(), |a, p| {
+        a + V3::new(p.force_n[0], p.force_n[1], p.force_n[2])
+    })
+}
+
+fn sum_loads(l: &[PointLoad]) -> V3 {
+    l.iter().fold(V3::zeros(), |a, p| {
+        a + V3::new(p.force_n[0], p.force_n[1], p.force_n[2])
+    })
+}
+
+proptest! {
+    /// Newton's third law across the seam: for any segments and samples, the reactions sent to
+    /// the fluid sum exactly (to round-off of the summation) to minus the drag on the
+    /// structure, and the loads to drag + buoyancy.
+    #[test]
+    fn reaction_equals_minus_drag_for_any_input(
+        ends in prop::collection::vec((prop::array::uniform3(0.0f64..1.0), prop::array::uniform3(0.0f64..1.0)), 1..6),
+        flow in prop::collection::vec((prop::array::uniform3(-3.0f64..3.0), 0.0f64..1.2), 1..400),
+        axial in any::<bool>(),
+    ) {
+        let c = case(if axial { "[coupling]\naxial_drag = \"always\"" } else { "" });
+        let mut model = CouplingModel::new(&c, 0.01);
+        let segments: Vec<ElementSegment> = ends
+            .iter()
+            .enumerate()
+            .filter(|(_, (a, b))| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>() > 1e-6)
+            .map(|(i, (a, b))| seg(i as u64, (i % 2) as u64, *a, *b, [0.3, -0.2, 0.1], 0))
+            .collect();
+        let mut points = Vec::new();
+        model.plan(&segments, &mut points).unwrap();
+        let samples: Vec<Sample> = (0..points.len())
+            .map(|i| {
+                let (v, l) = flow[i % flow.len()];
+                Sample { velocity_m_s: v, lambda_min: l, n_neighbours: 50 }
+            })
+            .collect();
+        let (mut loads, mut reactions) = (Vec::new(), Vec::new());
+        let mut totals = vec![MemberTotals::default(); 2];
+        model.evaluate(&samples, &mut loads, &mut reactions, &mut totals).unwrap();
+        let drag = totals.iter().fold(V3::zeros(), |a, t| a + t.drag);
+        let buoy = totals.iter().fold(V3::zeros(), |a, t| a + t.buoyancy);
+        let scale = 1.0 + drag.norm() + buoy.norm();
+        prop_assert!((sum_reactions(&reactions) + drag).norm() <= 1e-12 * scale);
+        prop_assert!((sum_loads(&loads) - drag - buoy).norm() <= 1e-12 * scale);
+        for l in &loads {
+            prop_assert!((-1.0..=1.0).contains(&l.xi));
+        }
+    }
+}
+
+/// The issue's analytic case in-process: U = 1 m/s, depth 0.2 m, a vertical 0.05 m square,
+/// 0.3 m tall, sharp surface. x-force ½ C_D(0) ρ U² D h and buoyancy ρ g D² h, to round-off.
+#[test]
+fn uniform_flow_fixed_member_matches_closed_form() {
+    let c = case("");
+    let mut model = CouplingModel::new(&c, 0.01);
+    let mut points = Vec::new();
+    let s = seg(0, 0, [0.5, 0.5, 0.0], [0.5, 0.5, 0.3], [0.0; 3], 0);
+    model.plan(&[s], &mut points).unwrap();
+    assert_eq!(points.len(), 30);
+    let samples: Vec<Sample> = points
+        .iter()
+        .map(|p| Sample {
+            velocity_m_s: [1.0, 0.0, 0.0],
+            lambda_min: if p.position_m[2] < 0.2 { 1.0 } else { 0.0 },
+            n_neighbours: 50,
+        })
+        .collect();
+    let (mut loads, mut reactions) = (Vec::new(), Vec::new());
+    let mut totals = vec![MemberTotals::default(); 2];
+    model
+        .evaluate(&samples, &mut loads, &mut reactions, &mut totals)
+        .unwrap();
+    let (rho, d, h, g) = (1000.0, 0.05, 0.2, 9.8);
+    let drag = 0.5 * 2.10 * rho * d * h;
+    assert!(
+        (totals[0].drag.x - drag).abs() < 1e-12 * drag,
+        "{}",
+        totals[0].drag.x
+    );
+    assert!((totals[0].buoyancy.z - rho * g * d * d * h).abs() < 1e-12);
+    assert_eq!(totals[0].wet, 20);
+    assert!((totals[0].mean_velocity().x - 1.0).abs() < 1e-15);
+}
+
+/// A member that moves with the flow feels no drag (relative velocity), unless the case asks
+/// for the paper's absolute velocity.
+#[test]
+fn relative_velocity_switches_off_drag_on_a_piece_moving_with_the_flow() {
+    let mut s = seg(0, 0, [0.5, 0.5, 0.0], [0.5, 0.5, 0.1], [1.0, 0.0, 0.0], 0);
+    s.v1_m_s = [1.0, 0.0, 0.0];
+    let samples = vec![
+        Sample {
+            velocity_m_s: [1.0, 0.0, 0.0],
+            lambda_min: 1.0,
+            n_neighbours: 50,
+        };
+        10
+    ];
+    for (extra, expect_drag) in [("", false), ("[coupling]\nrelative_velocity = false", true)] {
+        let mut model = CouplingModel::new(&case(extra), 0.01);
+        let mut points = Vec::new();
+        model.plan(&[s], &mut points).unwrap();
+        let (mut loads, mut reactions) = (Vec::new(), Vec::new());
+        let mut totals = vec![MemberTotals::default(); 2];
+        model
+            .evaluate(&samples, &mut loads, &mut reactions, &mut totals)
+            .unwrap();
+        assert_eq!(totals[0].drag.x > 0.0, expect_drag, "{extra}");
+    }
+}
+
+/// Axial drag follows the fracture flag under the paper's default `after_fracture`.
+#[test]
+fn axial_drag_after_fracture_only() {
+    let samples = vec![
+        Sample {
+            velocity_m_s: [0.0, 0.0, 1.0],
+            lambda_min: 1.0,
+            n_neighbours: 50,
+        };
+        10
+    ];
+    for (flags, expect) in [(0, false), (SEGMENT_MEMBER_FRACTURED, true)] {
+        let mut model = CouplingModel::new(&case(""), 0.01);
+        let mut points = Vec::new();
+        let s = seg(0, 0, [0.5, 0.5, 0.0], [0.5, 0.5, 0.1], [0.0; 3], flags);
+        model.plan(&[s], &mut points).unwrap();
+        let (mut loads, mut reactions) = (Vec::new(), Vec::new());
+        let mut totals = vec![MemberTotals::default(); 2];
+        model
+            .evaluate(&samples, &mut loads, &mut reactions, &mut totals)
+            .unwrap();
+        assert_eq!(totals[0].drag.z > 0.0, expect);
+    }
+}
+
+/// A NaN from the fluid is an error naming the sample, never a load.
+#[test]
+fn non_finite_samples_are_refused() {
+    let mut model = CouplingModel::new(&case(""), 0.01);
+    let mut points = Vec::new();
+    let s = seg(0, 0, [0.5, 0.5, 0.0], [0.5, 0.5, 0.1], [0.0; 3], 0);
+    model.plan(&[s], &mut points).unwrap();
+    let mut samples = vec![
+        Sample {
+            velocity_m_s: [1.0, 0.0, 0.0],
+            lambda_min: 1.0,
+            n_neighbours: 50,
+        };
+        points.len()
+    ];
+    samples[3].velocity_m_s[1] = f64::NAN;
+    let (mut loads, mut reactions) = (Vec::new(), Vec::new());
+    let mut totals = vec![MemberTotals::default(); 2];
+    let err = model
+        .evaluate(&samples, &mut loads, &mut reactions, &mut totals)
+        .unwrap_err();
+    assert!(
+        matches!(err, CouplingError::Sample { index: 3, .. }),
+        "{err}"
+    );
+}
+
+/// `local_flow` upstream: the second window samples against the normal flow of the first.
+#[test]
+fn local_flow_upstream_follows_the_previous_window() {
+    let mut model = CouplingModel::new(&case("[coupling]\nupstream = \"local_flow\""), 0.01);
+    let s = seg(0, 0, [0.5, 0.5, 0.0], [0.5, 0.5, 0.1], [0.0; 3], 0);
+    let mut points = Vec::new();
+    model.plan(&[s], &mut points).unwrap();
+    // first window: no memory yet, the fixed −x direction
+    assert!((points[0].position_m[0] - 0.45).abs() < 1e-12);
+    let samples = vec![
+        Sample {
+            velocity_m_s: [0.0, 2.0, 0.0],
+            lambda_min: 1.0,
+            n_neighbours: 50,
+        };
+        points.len()
+    ];
+    let (mut loads, mut reactions) = (Vec::new(), Vec::new());
+    let mut totals = vec![MemberTotals::default(); 2];
+    model
+        .evaluate(&samples, &mut loads, &mut reactions, &mut totals)
+        .unwrap();
+    model.plan(&[s], &mut points).unwrap();
+    assert!((points[0].position_m[0] - 0.5).abs() < 1e-12);
+    assert!((points[0].position_m[1] - 0.45).abs() < 1e-12);
+}

@@ -1,0 +1,198 @@
+//! # coordinator
+//!
+//! Runs a coupled case: reads and checks the case file, starts the participants (the fluid and
+//! the structure are separate processes that speak the `protocol` crate over iceoryx2), steps the
+//! serial staggered scheme with the unresolved coupling model of the paper (section 4) in
+//! [`coupling`], and writes the outputs ([`output`]).
+//!
+//! The binary `coordinator` is a thin command line over [`run_command`] and [`check_command`].
+#![warn(missing_docs)]
+
+pub mod case_file;
+pub mod coupling;
+pub mod launch;
+pub mod output;
+pub mod progress;
+pub mod run;
+pub mod validate;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+use case_file::{CaseError, LoadedCase};
+use launch::ParticipantSpec;
+
+/// Exit code for a completed run or a valid case.
+pub const EXIT_OK: u8 = 0;
+/// Exit code for a run that failed after it started.
+pub const EXIT_FAILED: u8 = 1;
+/// Exit code for invalid input: nothing was started and nothing was written.
+pub const EXIT_INVALID: u8 = 2;
+/// Exit code for a run interrupted by Ctrl-C or SIGTERM.
+pub const EXIT_INTERRUPTED: u8 = 130;
+
+/// Loads, overrides and checks a case, including each participant's own `--check`.
+pub fn prepare(
+    path: &Path,
+    overrides: &[String],
+) -> Result<(LoadedCase, Vec<ParticipantSpec>), Vec<CaseError>> {
+    let mut loaded = case_file::load(path, overrides)?;
+    if let Ok(abs) = loaded.dir.canonicalize() {
+        loaded.dir = abs;
+    }
+    let errors = validate::validate(&loaded.case, &loaded.path.display().to_string());
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    let specs = launch::participants(&loaded)?;
+    let errors: Vec<CaseError> = specs
+        .iter()
+        .flat_map(|s| launch::check_with_solver(s, &loaded))
+        .collect();
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    Ok((loaded, specs))
+}
+
+fn print_errors(errors: &[CaseError]) {
+    for e in errors {
+        eprintln!("error: {e}");
+    }
+}
+
+/// `coordinator check CASE`: exit 0 if the case is valid, 2 with one line per problem if not.
+pub fn check_command(path: &Path, overrides: &[String]) -> u8 {
+    match prepare(path, overrides) {
+        Ok((loaded, specs)) => {
+            let roles: Vec<String> = specs
+                .iter()
+                .map(|s| format!("{} = {}", s.role, s.solver))
+                .collect();
+            eprintln!(
+                "{}: valid ({} steps of {} s; {})",
+                loaded.path.display(),
+                loaded.case.n_steps(),
+                loaded.case.run.dt_s,
+                roles.join(", ")
+            );
+            EXIT_OK
+        }
+        Err(errors) => {
+            print_errors(&errors);
+            EXIT_INVALID
+        }
+    }
+}
+
+/// Output files a previous run leaves; `--overwrite` removes exactly these.
+const OUTPUT_ENTRIES: [&str; 7] = [
+    "summary.json",
+    "forces.csv",
+    "probes.csv",
+    "coupling.csv",
+    "vtk",
+    "plots",
+    "logs",
+];
+
+/// Checks the output folder before anything is written: refuses a file, or a folder that holds
+/// a previous run unless `overwrite` (which removes that run's files and nothing else).
+fn prepare_out_dir(out: &Path, overwrite: bool) -> Result<(), String> {
+    if out.exists() && !out.is_dir() {
+        return Err(format!(
+            "--out {}: exists and is not a folder",
+            out.display()
+        ));
+    }
+    let previous = OUTPUT_ENTRIES.iter().any(|e| out.join(e).exists());
+    if previous && !overwrite {
+        return Err(format!(
+            "--out {}: already holds the outputs of a run; choose another folder or pass --overwrite",
+            out.display()
+        ));
+    }
+    Ok(())
+}
+
+fn clear_previous(out: &Path) -> Result<(), String> {
+    for entry in OUTPUT_ENTRIES {
+        let p = out.join(entry);
+        let r = if p.is_dir() {
+            std::fs::remove_dir_all(&p)
+        } else if p.exists() {
+            std::fs::remove_file(&p)
+        } else {
+            Ok(())
+        };
+        r.map_err(|e| format!("removing {}: {e}", p.display()))?;
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("creating {}: {e}", out.display()))
+}
+
+/// `coordinator run CASE --out DIR`: returns the process exit code.
+pub fn run_command(
+    path: &Path,
+    out: &Path,
+    overrides: &[String],
+    overwrite: bool,
+    quiet: bool,
+) -> u8 {
+    let (loaded, specs) = match prepare(path, overrides) {
+        Ok(v) => v,
+        Err(errors) => {
+            print_errors(&errors);
+            return EXIT_INVALID;
+        }
+    };
+    if let Err(e) = prepare_out_dir(out, overwrite) {
+        eprintln!("error: {e}");
+        return EXIT_INVALID;
+    }
+    if let Err(e) = clear_previous(out) {
+        eprintln!("error: {e}");
+        return EXIT_FAILED;
+    }
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    if let Err(e) =
+        ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
+    {
+        eprintln!("warning: Ctrl-C will not stop the run cleanly: {e}");
+    }
+    let options = run::RunOptions {
+        out_dir: PathBuf::from(out),
+        quiet,
+        interrupted,
+    };
+    let result = run::run(&loaded, &specs, &options);
+    let s = &result.summary;
+    match result.status {
+        run::Status::Completed => {
+            eprintln!(
+                "completed {} steps ({:.4} s simulated) in {:.1} s; outputs in {}",
+                s.steps,
+                s.sim_time_s,
+                s.wall_time_s,
+                out.display()
+            );
+            for w in &s.warnings {
+                eprintln!("warning: {w}");
+            }
+            if let Some(m) = &result.message {
+                eprintln!("error: {m}");
+                return EXIT_FAILED;
+            }
+            EXIT_OK
+        }
+        run::Status::Failed => {
+            eprintln!("error: {}", result.message.unwrap_or_default());
+            EXIT_FAILED
+        }
+        run::Status::Interrupted => {
+            eprintln!("interrupted: {}", result.message.unwrap_or_default());
+            EXIT_INTERRUPTED
+        }
+    }
+}

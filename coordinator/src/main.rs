@@ -1,0 +1,67 @@
+//! `coordinator`: run or check a coupled case. See `coordinator --help` and `docs/case-format.md`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "coordinator",
+    version,
+    about = "Unresolved fluid-structure coupling: ISPH fluid + ASI-Gauss beams over iceoryx2",
+    long_about = "Runs a coupled case: starts the fluid and structure participants named by the \
+case file, steps the serial staggered scheme with the paper's drag model, and writes \
+summary.json, forces.csv, probes.csv, vtk/ and plots/ into the output folder.\n\n\
+Exit codes: 0 completed (or valid), 1 the run failed, 2 invalid input (nothing started, \
+nothing written), 130 interrupted."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case.
+    Run {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Output folder (created; must not hold a previous run unless --overwrite).
+        #[arg(long)]
+        out: PathBuf,
+        /// Override a case key: --set run.dt_s=1e-3 (repeatable; arrays of tables by position or
+        /// name: --set member.prism.drag_width_m=0.01).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Replace the outputs of a previous run in the output folder.
+        #[arg(long)]
+        overwrite: bool,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Check a case without running it.
+    Check {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Override a case key (as for `run`).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let code = match cli.command {
+        Command::Run {
+            case,
+            out,
+            overrides,
+            overwrite,
+            quiet,
+        } => coordinator::run_command(&case, &out, &overrides, overwrite, quiet),
+        Command::Check { case, overrides } => coordinator::check_command(&case, &overrides),
+    };
+    ExitCode::from(code)
+}

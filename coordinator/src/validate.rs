@@ -1,0 +1,534 @@
+//! Semantic checks of a parsed case, before anything starts: sizes, time steps, geometry inside
+//! the tank, references between sections. Each problem is one [`CaseError`] with its key.
+
+use std::collections::HashSet;
+
+use protocol::case::{Case, ProbeKind};
+
+use crate::case_file::CaseError;
+
+/// Collects problems as (key, reason) pairs.
+struct Problems {
+    file: String,
+    list: Vec<CaseError>,
+}
+
+impl Problems {
+    fn add(&mut self, key: impl Into<String>, reason: impl Into<String>) {
+        self.list.push(CaseError {
+            file: self.file.clone(),
+            key: key.into(),
+            reason: reason.into(),
+        });
+    }
+
+    fn positive(&mut self, key: impl Into<String>, value: f64) {
+        if !(value > 0.0 && value.is_finite()) {
+            self.add(key, format!("must be a positive number, got {value}"));
+        }
+    }
+
+    fn finite3(&mut self, key: impl Into<String>, v: [f64; 3]) -> bool {
+        if v.iter().all(|x| x.is_finite()) {
+            true
+        } else {
+            self.add(key, format!("must be finite, got {v:?}"));
+            false
+        }
+    }
+
+    /// A box `[min, max]` with positive extent inside `[lo, hi]` (tolerance `tol`).
+    fn inside_box(&mut self, key: &str, min: [f64; 3], max: [f64; 3], tank: &Case, what: &str) {
+        if !(self.finite3(format!("{key}.min_m"), min) && self.finite3(format!("{key}.max_m"), max))
+        {
+            return;
+        }
+        if (0..3).any(|k| max[k] <= min[k]) {
+            self.add(
+                format!("{key}.max_m"),
+                format!("{what}: max_m {max:?} must exceed min_m {min:?} in every direction"),
+            );
+            return;
+        }
+        if !box_inside(min, max, tank) {
+            self.add(
+                key.to_string(),
+                format!(
+                    "{what} [{min:?}, {max:?}] is outside the tank [{:?}, {:?}]",
+                    tank.tank.min_m, tank.tank.max_m
+                ),
+            );
+        }
+    }
+}
+
+const TOL: f64 = 1e-9;
+
+fn point_inside(p: [f64; 3], case: &Case) -> bool {
+    (0..3).all(|k| p[k] >= case.tank.min_m[k] - TOL && p[k] <= case.tank.max_m[k] + TOL)
+}
+
+fn box_inside(min: [f64; 3], max: [f64; 3], case: &Case) -> bool {
+    point_inside(min, case) && point_inside(max, case)
+}
+
+/// All semantic problems of the case (empty = valid).
+pub fn validate(case: &Case, file: &str) -> Vec<CaseError> {
+    let mut p = Problems {
+        file: file.to_string(),
+        list: Vec::new(),
+    };
+    run_and_physics(case, &mut p);
+    tank_and_obstacles(case, &mut p);
+    fluid(case, &mut p);
+    structure(case, &mut p);
+    coupling(case, &mut p);
+    probes(case, &mut p);
+    if !case.has_fluid() && !case.has_structure() {
+        p.add(
+            "",
+            "the case has neither a [fluid] section nor any [[member]]: nothing to simulate",
+        );
+    }
+    p.list
+}
+
+fn run_and_physics(case: &Case, p: &mut Problems) {
+    let r = &case.run;
+    p.positive("run.dt_s", r.dt_s);
+    p.positive("run.end_time_s", r.end_time_s);
+    if r.dt_s > 0.0 && r.end_time_s > 0.0 && r.end_time_s < r.dt_s {
+        p.add(
+            "run.end_time_s",
+            format!(
+                "{} s is shorter than one step (run.dt_s = {} s)",
+                r.end_time_s, r.dt_s
+            ),
+        );
+    }
+    p.positive("run.step_timeout_s", r.step_timeout_s);
+    p.positive("run.handshake_timeout_s", r.handshake_timeout_s);
+    let _ = p.finite3("physics.gravity_m_s2", case.physics.gravity_m_s2);
+    p.positive(
+        "physics.water_density_kg_m3",
+        case.physics.water_density_kg_m3,
+    );
+    let nu = case.physics.kinematic_viscosity_m2_s;
+    if !(nu >= 0.0 && nu.is_finite()) {
+        p.add(
+            "physics.kinematic_viscosity_m2_s",
+            format!("must be zero or positive, got {nu}"),
+        );
+    }
+    if let Some(iv) = case.output.vtk_interval_s
+        && !(iv >= 0.0 && iv.is_finite())
+    {
+        p.add(
+            "output.vtk_interval_s",
+            format!("must be zero (no VTU) or positive, got {iv}"),
+        );
+    }
+}
+
+fn tank_and_obstacles(case: &Case, p: &mut Problems) {
+    let (min, max) = (case.tank.min_m, case.tank.max_m);
+    if p.finite3("tank.min_m", min)
+        && p.finite3("tank.max_m", max)
+        && (0..3).any(|k| max[k] <= min[k])
+    {
+        p.add(
+            "tank.max_m",
+            format!("must exceed tank.min_m {min:?} in every direction, got {max:?}"),
+        );
+    }
+    let mut names = HashSet::new();
+    for (i, o) in case.obstacles.iter().enumerate() {
+        let key = format!("obstacle[{i}]");
+        if !names.insert(o.name.as_str()) {
+            p.add(
+                format!("{key}.name"),
+                format!("duplicate obstacle name `{}`", o.name),
+            );
+        }
+        p.inside_box(
+            &key,
+            o.min_m,
+            o.max_m,
+            case,
+            &format!("obstacle `{}`", o.name),
+        );
+    }
+}
+
+fn fluid(case: &Case, p: &mut Problems) {
+    let Some(f) = &case.fluid else {
+        return;
+    };
+    let d = f.particle_diameter_m;
+    p.positive("fluid.particle_diameter_m", d);
+    if f.solver.trim().is_empty() {
+        p.add("fluid.solver", "must name a solver");
+    }
+    for (i, w) in f.water.iter().enumerate() {
+        let key = format!("fluid.water[{i}]");
+        p.inside_box(&key, w.min_m, w.max_m, case, "water block");
+        if d > 0.0 && (0..3).any(|k| w.max_m[k] - w.min_m[k] < d) {
+            p.add(
+                key,
+                format!("water block thinner than one particle diameter ({d} m) in some direction"),
+            );
+        }
+    }
+    let mut names = HashSet::new();
+    for (i, b) in f.resolved_bodies.iter().enumerate() {
+        let key = format!("fluid.resolved_body[{i}]");
+        if !names.insert(b.name.as_str()) {
+            p.add(
+                format!("{key}.name"),
+                format!("duplicate body name `{}`", b.name),
+            );
+        }
+        p.inside_box(
+            &key,
+            b.min_m,
+            b.max_m,
+            case,
+            &format!("resolved body `{}`", b.name),
+        );
+    }
+}
+
+fn structure(case: &Case, p: &mut Problems) {
+    let mut names = HashSet::new();
+    for (i, m) in case.materials.iter().enumerate() {
+        let key = format!("material[{i}]");
+        if !names.insert(m.name.as_str()) {
+            p.add(
+                format!("{key}.name"),
+                format!("duplicate material name `{}`", m.name),
+            );
+        }
+        p.positive(format!("{key}.youngs_modulus_pa"), m.youngs_modulus_pa);
+        p.positive(format!("{key}.density_kg_m3"), m.density_kg_m3);
+        if !(m.poisson_ratio >= 0.0 && m.poisson_ratio < 0.5) {
+            p.add(
+                format!("{key}.poisson_ratio"),
+                format!("must lie in [0, 0.5), got {}", m.poisson_ratio),
+            );
+        }
+        if let Some(y) = m.yield_stress_pa {
+            p.positive(format!("{key}.yield_stress_pa"), y);
+        }
+        if let Some(fr) = &m.fracture {
+            let terms = [
+                ("curvature_x_per_m", fr.curvature_x_per_m),
+                ("curvature_y_per_m", fr.curvature_y_per_m),
+                ("axial_strain", fr.axial_strain),
+                ("shear_strain_xz", fr.shear_strain_xz),
+                ("shear_strain_yz", fr.shear_strain_yz),
+            ];
+            for (name, v) in terms {
+                if let Some(v) = v {
+                    p.positive(format!("{key}.fracture.{name}"), v);
+                }
+            }
+            if terms.iter().all(|(_, v)| v.is_none()) {
+                p.add(format!("{key}.fracture"), "names no critical value");
+            }
+        }
+    }
+    let mut names = HashSet::new();
+    for (i, m) in case.members.iter().enumerate() {
+        let key = format!("member[{i}]");
+        if !names.insert(m.name.as_str()) {
+            p.add(
+                format!("{key}.name"),
+                format!("duplicate member name `{}`", m.name),
+            );
+        }
+        let ok = p.finite3(format!("{key}.start_m"), m.start_m)
+            & p.finite3(format!("{key}.end_m"), m.end_m);
+        if ok {
+            let len2: f64 = (0..3).map(|k| (m.end_m[k] - m.start_m[k]).powi(2)).sum();
+            if len2.sqrt() <= 1e-9 {
+                p.add(
+                    format!("{key}.end_m"),
+                    format!("member `{}` has zero length", m.name),
+                );
+            }
+            for (end, point) in [("start_m", m.start_m), ("end_m", m.end_m)] {
+                if !point_inside(point, case) {
+                    p.add(
+                        format!("{key}.{end}"),
+                        format!("member `{}` point {point:?} is outside the tank", m.name),
+                    );
+                }
+            }
+        }
+        p.positive(format!("{key}.section.width_m"), m.section.width_m);
+        p.positive(format!("{key}.section.depth_m"), m.section.depth_m);
+        if let Some(w) = m.drag_width_m {
+            p.positive(format!("{key}.drag_width_m"), w);
+        }
+        if m.asi_members == Some(0) {
+            p.add(format!("{key}.asi_members"), "must be at least 1");
+        }
+        if case.material(&m.material).is_none() {
+            p.add(
+                format!("{key}.material"),
+                format!("no [[material]] named `{}`", m.material),
+            );
+        }
+        if p.finite3(format!("{key}.orientation"), m.orientation)
+            && m.orientation.iter().all(|v| *v == 0.0)
+        {
+            p.add(format!("{key}.orientation"), "must be a non-zero vector");
+        }
+    }
+    if let Some(s) = &case.structure {
+        if case.members.is_empty() {
+            p.add(
+                "structure",
+                "a [structure] section needs at least one [[member]]",
+            );
+        }
+        for (i, l) in s.loads.iter().enumerate() {
+            let key = format!("structure.load[{i}]");
+            if case.member_index(&l.member).is_none() {
+                p.add(
+                    format!("{key}.member"),
+                    format!("no [[member]] named `{}`", l.member),
+                );
+            }
+            if !(0.0..=1.0).contains(&l.eta) {
+                p.add(
+                    format!("{key}.eta"),
+                    format!("must lie in [0, 1], got {}", l.eta),
+                );
+            }
+            let _ = p.finite3(format!("{key}.force_n"), l.force_n);
+            if l.time_s.len() != l.factor.len() {
+                p.add(
+                    format!("{key}.factor"),
+                    format!(
+                        "has {} entries but time_s has {}",
+                        l.factor.len(),
+                        l.time_s.len()
+                    ),
+                );
+            } else if l.time_s.windows(2).any(|w| w[1] <= w[0]) {
+                p.add(format!("{key}.time_s"), "must be strictly increasing");
+            }
+        }
+    }
+}
+
+fn coupling(case: &Case, p: &mut Problems) {
+    let c = &case.coupling;
+    if !(0.0 < c.lambda_surface && c.lambda_surface < c.lambda_inner && c.lambda_inner <= 1.5) {
+        p.add(
+            "coupling.lambda_inner",
+            format!(
+                "need 0 < lambda_surface < lambda_inner, got {} and {}",
+                c.lambda_surface, c.lambda_inner
+            ),
+        );
+    }
+    if p.finite3("coupling.upstream_direction", c.upstream_direction)
+        && c.upstream_direction.iter().all(|v| *v == 0.0)
+    {
+        p.add("coupling.upstream_direction", "must be a non-zero vector");
+    }
+    if !(c.upstream_distance_widths >= 0.0 && c.upstream_distance_widths.is_finite()) {
+        p.add(
+            "coupling.upstream_distance_widths",
+            format!(
+                "must be zero or positive, got {}",
+                c.upstream_distance_widths
+            ),
+        );
+    }
+    if let Some(l) = c.sub_member_length_m {
+        p.positive("coupling.sub_member_length_m", l);
+    }
+    if let Some(t) = &c.drag_coefficient {
+        let key = "coupling.drag_coefficient";
+        if t.attack_angle_deg.is_empty() || t.attack_angle_deg.len() != t.cd.len() {
+            p.add(
+                format!("{key}.cd"),
+                format!(
+                    "needs as many values as attack_angle_deg ({}), got {}",
+                    t.attack_angle_deg.len(),
+                    t.cd.len()
+                ),
+            );
+        }
+        if t.attack_angle_deg.windows(2).any(|w| w[1] <= w[0])
+            || t.attack_angle_deg.iter().any(|a| !(0.0..=45.0).contains(a))
+        {
+            p.add(
+                format!("{key}.attack_angle_deg"),
+                "must increase strictly within [0, 45] degrees (the square's symmetry gives the rest)",
+            );
+        }
+        if t.cd.iter().any(|c| !(*c > 0.0 && c.is_finite())) {
+            p.add(format!("{key}.cd"), "values must be positive");
+        }
+    }
+}
+
+fn probes(case: &Case, p: &mut Problems) {
+    let mut names = HashSet::new();
+    for (i, probe) in case.probes.iter().enumerate() {
+        let key = format!("probe[{i}]");
+        if probe.name.is_empty() || probe.name.contains(',') || probe.name == "time_s" {
+            p.add(
+                format!("{key}.name"),
+                format!("`{}` cannot be a column name", probe.name),
+            );
+        }
+        if !names.insert(probe.name.as_str()) {
+            p.add(
+                format!("{key}.name"),
+                format!("duplicate probe name `{}`", probe.name),
+            );
+        }
+        let role = probe.kind.role();
+        let present = match role {
+            protocol::Role::Fluid => case.has_fluid(),
+            protocol::Role::Structure => case.has_structure(),
+        };
+        if !present {
+            p.add(
+                format!("{key}.kind"),
+                format!(
+                    "probe `{}` needs a {role} participant, and the case has none",
+                    probe.name
+                ),
+            );
+        }
+        match &probe.kind {
+            ProbeKind::Displacement { member, eta, .. } => {
+                if case.member_index(member).is_none() {
+                    p.add(
+                        format!("{key}.member"),
+                        format!("no [[member]] named `{member}`"),
+                    );
+                }
+                if !(0.0..=1.0).contains(eta) {
+                    p.add(
+                        format!("{key}.eta"),
+                        format!("must lie in [0, 1], got {eta}"),
+                    );
+                }
+            }
+            ProbeKind::Pressure { position_m } | ProbeKind::Velocity { position_m, .. } => {
+                if !point_inside(*position_m, case) {
+                    p.add(format!("{key}.position_m"), "is outside the tank");
+                }
+            }
+            ProbeKind::ColumnHeight { x_max_m } => p.positive(format!("{key}.x_max_m"), *x_max_m),
+            ProbeKind::SurgeFront => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = r#"
+[run]
+dt_s = 1e-3
+end_time_s = 0.1
+[tank]
+min_m = [0, 0, 0]
+max_m = [1, 0.5, 1]
+[fluid]
+particle_diameter_m = 0.01
+[[fluid.water]]
+min_m = [0, 0, 0]
+max_m = [0.5, 0.5, 0.2]
+[[material]]
+name = "wood"
+youngs_modulus_pa = 1e9
+poisson_ratio = 0.3
+density_kg_m3 = 500
+[[member]]
+name = "prism"
+start_m = [0.7, 0.25, 0.0]
+end_m = [0.7, 0.25, 0.3]
+section = { width_m = 0.05, depth_m = 0.05 }
+material = "wood"
+support_start = "fixed"
+"#;
+
+    fn problems(edit: impl Fn(&str) -> String) -> Vec<CaseError> {
+        validate(&Case::parse(&edit(OK)).unwrap(), "case.toml")
+    }
+
+    #[test]
+    fn the_reference_case_is_valid() {
+        assert_eq!(problems(|s| s.to_string()), vec![]);
+    }
+
+    #[test]
+    fn each_kind_of_mistake_names_its_key() {
+        let cases: Vec<(&str, &str, &str)> = vec![
+            ("dt_s = 1e-3", "dt_s = -1e-3", "run.dt_s"),
+            ("dt_s = 1e-3", "dt_s = 0.0", "run.dt_s"),
+            ("end_time_s = 0.1", "end_time_s = 1e-4", "run.end_time_s"),
+            (
+                "particle_diameter_m = 0.01",
+                "particle_diameter_m = 0.0",
+                "fluid.particle_diameter_m",
+            ),
+            (
+                "max_m = [0.5, 0.5, 0.2]",
+                "max_m = [1.5, 0.5, 0.2]",
+                "fluid.water[0]",
+            ),
+            (
+                "end_m = [0.7, 0.25, 0.3]",
+                "end_m = [0.7, 0.25, 1.3]",
+                "member[0].end_m",
+            ),
+            (
+                "material = \"wood\"",
+                "material = \"steel\"",
+                "member[0].material",
+            ),
+            (
+                "poisson_ratio = 0.3",
+                "poisson_ratio = 0.7",
+                "material[0].poisson_ratio",
+            ),
+            (
+                "width_m = 0.05",
+                "width_m = -0.05",
+                "member[0].section.width_m",
+            ),
+            ("max_m = [1, 0.5, 1]", "max_m = [1, -0.5, 1]", "tank.max_m"),
+        ];
+        for (from, to, key) in cases {
+            let found = problems(|s| s.replacen(from, to, 1));
+            assert!(
+                found.iter().any(|e| e.key == key),
+                "{to}: expected key {key}, got {found:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn probes_need_their_participant_and_references() {
+        let found = problems(|s| {
+            format!(
+                "{s}\n[[probe]]\nname = \"tip\"\nkind = \"displacement\"\nmember = \"beam\"\neta = 1.0\ncomponent = \"x\"\n"
+            )
+        });
+        assert!(
+            found.iter().any(|e| e.key == "probe[0].member"),
+            "{found:?}"
+        );
+    }
+}

@@ -1,0 +1,765 @@
+//! The case file schema: the scene every participant of a run shares.
+//!
+//! The coordinator owns case loading, overrides and validation (`coordinator::case_file`); the
+//! schema lives here because the participants receive the validated case as TOML text in
+//! [`crate::control::Welcome`] and parse it with the same types. Units are in the key names (SI).
+//! Every key, its unit, default and the default's source is documented in `docs/case-format.md`;
+//! keep that file in step with this one.
+//!
+//! Solver-specific numerics live in `[fluid.options]` and `[structure.options]`, which this schema
+//! keeps as raw TOML tables: each solver parses and checks its own (`<solver> --check`).
+
+use serde::Deserialize;
+
+/// A whole case file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Optional one-line title, shown in progress output and the summary.
+    #[serde(default)]
+    pub title: String,
+    /// Time stepping and run control.
+    pub run: RunSection,
+    /// Physical constants.
+    #[serde(default)]
+    pub physics: Physics,
+    /// The tank: an axis-aligned box with walls.
+    pub tank: Tank,
+    /// Solid boxes inside the tank (walls for the fluid, contact for the structure).
+    #[serde(default, rename = "obstacle")]
+    pub obstacles: Vec<Obstacle>,
+    /// The fluid participant and its water; absent = no fluid process.
+    pub fluid: Option<FluidSection>,
+    /// The structure participant; absent with members present = built-in `structure-proc`.
+    pub structure: Option<StructureSection>,
+    /// Materials referenced by members.
+    #[serde(default, rename = "material")]
+    pub materials: Vec<Material>,
+    /// Structural members; none = no structure process.
+    #[serde(default, rename = "member")]
+    pub members: Vec<Member>,
+    /// The unresolved coupling model (paper section 4).
+    #[serde(default)]
+    pub coupling: Coupling,
+    /// Probes written to `probes.csv`.
+    #[serde(default, rename = "probe")]
+    pub probes: Vec<Probe>,
+    /// Output files.
+    #[serde(default)]
+    pub output: Output,
+}
+
+/// `[run]`: time stepping and deadlines.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// Window (coupling step) length, s. Paper Table 1: 5.0e-4 s.
+    pub dt_s: f64,
+    /// Simulated end time, s. Paper: 0.5 s (1000 steps).
+    pub end_time_s: f64,
+    /// Longest a participant may take to answer within a window before the run is stopped, s.
+    #[serde(default = "defaults::step_timeout_s")]
+    pub step_timeout_s: f64,
+    /// Longest a participant may take to start and set itself up, s.
+    #[serde(default = "defaults::handshake_timeout_s")]
+    pub handshake_timeout_s: f64,
+}
+
+/// `[physics]`: constants shared by both solvers and the coupling model.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Physics {
+    /// Gravitational acceleration, m/s². Paper Tables 1–2: 9.8 m/s² downwards (−z).
+    #[serde(default = "defaults::gravity_m_s2")]
+    pub gravity_m_s2: [f64; 3],
+    /// Water density, kg/m³. Paper Table 1: 1000.
+    #[serde(default = "defaults::water_density_kg_m3")]
+    pub water_density_kg_m3: f64,
+    /// Kinematic viscosity of water, m²/s. Paper Table 1: 1.0e-6.
+    #[serde(default = "defaults::kinematic_viscosity_m2_s")]
+    pub kinematic_viscosity_m2_s: f64,
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Physics {
+            gravity_m_s2: defaults::gravity_m_s2(),
+            water_density_kg_m3: defaults::water_density_kg_m3(),
+            kinematic_viscosity_m2_s: defaults::kinematic_viscosity_m2_s(),
+        }
+    }
+}
+
+/// `[tank]`: an axis-aligned box; walls on all faces but (by default) the top.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tank {
+    /// Lower corner, m.
+    pub min_m: [f64; 3],
+    /// Upper corner, m.
+    pub max_m: [f64; 3],
+    /// Whether the top face (z = max) has no wall.
+    #[serde(default = "defaults::yes")]
+    pub open_top: bool,
+}
+
+/// `[[obstacle]]`: a solid box inside the tank.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Name, unique among obstacles.
+    pub name: String,
+    /// Lower corner, m.
+    pub min_m: [f64; 3],
+    /// Upper corner, m.
+    pub max_m: [f64; 3],
+}
+
+/// `[fluid]`: the fluid participant.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSection {
+    /// Built-in solver name (`fluid-proc`, `prescribed-flow`) or a path to an executable that
+    /// speaks the protocol (relative paths are relative to the case folder).
+    #[serde(default = "defaults::fluid_solver")]
+    pub solver: String,
+    /// Extra command-line arguments for the solver.
+    #[serde(default)]
+    pub args: Vec<String>,
+    /// Particle diameter d (initial lattice spacing), m. Paper Table 1: 5.0e-3 m.
+    pub particle_diameter_m: f64,
+    /// Boxes filled with water at t = 0.
+    #[serde(default, rename = "water")]
+    pub water: Vec<WaterBlock>,
+    /// Fixed boxes resolved by the fluid (the paper's resolved reference prism).
+    #[serde(default, rename = "resolved_body")]
+    pub resolved_bodies: Vec<ResolvedBody>,
+    /// Solver-specific options, checked by the solver itself.
+    #[serde(default)]
+    pub options: toml::Table,
+}
+
+/// `[[fluid.water]]`: a box of water at rest at t = 0.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaterBlock {
+    /// Lower corner, m.
+    pub min_m: [f64; 3],
+    /// Upper corner, m.
+    pub max_m: [f64; 3],
+}
+
+/// `[[fluid.resolved_body]]`: a fixed solid box resolved by the fluid; its pressure force is
+/// reported as probes `<name>_fx_n`, `<name>_fy_n`, `<name>_fz_n` (and a second estimator).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResolvedBody {
+    /// Name, used in the probe columns.
+    pub name: String,
+    /// Lower corner, m.
+    pub min_m: [f64; 3],
+    /// Upper corner, m.
+    pub max_m: [f64; 3],
+}
+
+/// `[structure]`: the structure participant.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StructureSection {
+    /// Built-in solver name (`structure-proc`, `rigid-structure`) or a path to an executable.
+    #[serde(default = "defaults::structure_solver")]
+    pub solver: String,
+    /// Extra command-line arguments for the solver.
+    #[serde(default)]
+    pub args: Vec<String>,
+    /// Prescribed loads (for runs without fluid, or in addition to it).
+    #[serde(default, rename = "load")]
+    pub loads: Vec<PrescribedLoad>,
+    /// Solver-specific options, checked by the solver itself.
+    #[serde(default)]
+    pub options: toml::Table,
+}
+
+impl Default for StructureSection {
+    fn default() -> Self {
+        StructureSection {
+            solver: defaults::structure_solver(),
+            args: Vec::new(),
+            loads: Vec::new(),
+            options: toml::Table::new(),
+        }
+    }
+}
+
+/// `[[structure.load]]`: a point force on a member with a time history.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrescribedLoad {
+    /// Member name.
+    pub member: String,
+    /// Position along the member, 0 = start, 1 = end.
+    #[serde(default = "defaults::one")]
+    pub eta: f64,
+    /// Force at factor 1, N.
+    pub force_n: [f64; 3],
+    /// Times of the piecewise-linear factor history, s (empty = constant factor 1).
+    #[serde(default)]
+    pub time_s: Vec<f64>,
+    /// Factors at `time_s`; held constant outside the table.
+    #[serde(default)]
+    pub factor: Vec<f64>,
+}
+
+impl PrescribedLoad {
+    /// Load factor at time `t` (piecewise linear in the table, constant outside it).
+    pub fn factor_at(&self, t: f64) -> f64 {
+        let (ts, fs) = (&self.time_s, &self.factor);
+        if ts.is_empty() {
+            return 1.0;
+        }
+        if t <= ts[0] {
+            return fs[0];
+        }
+        for k in 1..ts.len() {
+            if t <= ts[k] {
+                let w = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+                return fs[k - 1] + w * (fs[k] - fs[k - 1]);
+            }
+        }
+        fs[fs.len() - 1]
+    }
+}
+
+/// `[[material]]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Name, referenced by members.
+    pub name: String,
+    /// Young's modulus, Pa.
+    pub youngs_modulus_pa: f64,
+    /// Poisson's ratio.
+    pub poisson_ratio: f64,
+    /// Density, kg/m³.
+    pub density_kg_m3: f64,
+    /// Yield stress, Pa; absent = elastic.
+    pub yield_stress_pa: Option<f64>,
+    /// Critical values of the fracture criterion, paper eq. (17); absent = no fracture.
+    pub fracture: Option<FractureLimits>,
+}
+
+/// Critical generalized strains of paper eq. (17); an absent term does not enter the criterion.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FractureLimits {
+    /// Critical curvature about local x', 1/m.
+    pub curvature_x_per_m: Option<f64>,
+    /// Critical curvature about local y', 1/m.
+    pub curvature_y_per_m: Option<f64>,
+    /// Critical axial strain.
+    pub axial_strain: Option<f64>,
+    /// Critical shear strain in the x'z' plane.
+    pub shear_strain_xz: Option<f64>,
+    /// Critical shear strain in the y'z' plane.
+    pub shear_strain_yz: Option<f64>,
+}
+
+/// A rectangular section.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Section {
+    /// Extent along the section's local x' axis, m.
+    pub width_m: f64,
+    /// Extent along the section's local y' axis, m.
+    pub depth_m: f64,
+}
+
+/// Fixity of a member end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Support {
+    /// All six degrees of freedom held.
+    Fixed,
+    /// Translations held, rotations free.
+    Pinned,
+    /// Nothing held.
+    Free,
+}
+
+impl Support {
+    /// Per-DOF fixity (u_x, u_y, u_z, θ_x, θ_y, θ_z); `true` = held.
+    pub fn dofs(self) -> [bool; 6] {
+        match self {
+            Support::Fixed => [true; 6],
+            Support::Pinned => [true, true, true, false, false, false],
+            Support::Free => [false; 6],
+        }
+    }
+}
+
+/// `[[member]]`: a straight structural member.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Member {
+    /// Name, used in `forces.csv` and probes.
+    pub name: String,
+    /// Start point, m.
+    pub start_m: [f64; 3],
+    /// End point, m.
+    pub end_m: [f64; 3],
+    /// Structural section.
+    pub section: Section,
+    /// Reference direction of the section's local x' axis (projected normal to the member axis).
+    #[serde(default = "defaults::orientation")]
+    pub orientation: [f64; 3],
+    /// Material name.
+    pub material: String,
+    /// Fixity at the start point.
+    #[serde(default = "defaults::support_free")]
+    pub support_start: Support,
+    /// Fixity at the end point.
+    #[serde(default = "defaults::support_free")]
+    pub support_end: Support,
+    /// Per-DOF override of `support_start` (u_x, u_y, u_z, θ_x, θ_y, θ_z; true = held).
+    pub support_start_dofs: Option<[bool; 6]>,
+    /// Per-DOF override of `support_end`.
+    pub support_end_dofs: Option<[bool; 6]>,
+    /// ASI-Gauss members (two elements each) this member is divided into; absent = solver default.
+    pub asi_members: Option<u32>,
+    /// Hydrodynamic width D of a square section for drag and buoyancy, m; absent = the
+    /// structural section (paper section 5.2 varies D with fixed section constants).
+    pub drag_width_m: Option<f64>,
+    /// Whether the fluid loads this member (false: dry, e.g. a frame above the water).
+    #[serde(default = "defaults::yes")]
+    pub coupled: bool,
+}
+
+impl Member {
+    /// Effective fixity at the start.
+    pub fn start_dofs(&self) -> [bool; 6] {
+        self.support_start_dofs.unwrap_or(self.support_start.dofs())
+    }
+
+    /// Effective fixity at the end.
+    pub fn end_dofs(&self) -> [bool; 6] {
+        self.support_end_dofs.unwrap_or(self.support_end.dofs())
+    }
+}
+
+/// Where the upstream sampling point of a sub-member lies (paper eq. (19), i^upper).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Upstream {
+    /// Along `upstream_direction` (the paper: −X, the dam-break direction).
+    Fixed,
+    /// Against the normal velocity sampled at the centroid (one extra sample per sub-member).
+    LocalFlow,
+}
+
+/// When the drag along the member axis is computed (paper section 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AxialDrag {
+    /// Only on members that have fractured (the paper's choice).
+    AfterFracture,
+    /// On every member.
+    Always,
+    /// Never.
+    Never,
+}
+
+/// Which width a drag-coefficient table is normalised with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CdReference {
+    /// The side B of the square section.
+    Side,
+    /// The projected width normal to the flow, B (|cos α| + |sin α|).
+    Projected,
+}
+
+/// `[coupling.drag_coefficient]`: C_D against attack angle of a square section.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DragTable {
+    /// Attack angles, degrees, increasing, within [0, 45] (extended by the square's symmetry).
+    pub attack_angle_deg: Vec<f64>,
+    /// Drag coefficients at those angles.
+    pub cd: Vec<f64>,
+    /// The width the coefficients are normalised with.
+    pub reference: CdReference,
+}
+
+/// `[coupling]`: the unresolved drag model (paper section 4 and eqs. (18)–(24)).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Coupling {
+    /// How the upstream sampling point is placed.
+    #[serde(default = "defaults::upstream")]
+    pub upstream: Upstream,
+    /// Direction from the centroid to the upstream point for `upstream = "fixed"`. Paper: −X.
+    #[serde(default = "defaults::upstream_direction")]
+    pub upstream_direction: [f64; 3],
+    /// Distance of the upstream point, in member widths D. Paper: one width.
+    #[serde(default = "defaults::one")]
+    pub upstream_distance_widths: f64,
+    /// Drag on the velocity relative to the member (true), or on the fluid velocity as the paper
+    /// writes eq. (19) (false; identical for a fixed member).
+    #[serde(default = "defaults::yes")]
+    pub relative_velocity: bool,
+    /// Axial drag (paper section 6: after fracture, same C_D).
+    #[serde(default = "defaults::axial_drag")]
+    pub axial_drag: AxialDrag,
+    /// λ below which a sub-member is dry, paper eq. (20): 0.5.
+    #[serde(default = "defaults::lambda_surface")]
+    pub lambda_surface: f64,
+    /// λ above which a sub-member is fully wet, paper eq. (20): 0.9.
+    #[serde(default = "defaults::lambda_inner")]
+    pub lambda_inner: f64,
+    /// Sub-member length, m; absent = the fluid particle diameter d (paper section 4 (1)).
+    pub sub_member_length_m: Option<f64>,
+    /// C_D(attack angle); absent = the default table (structure-asigauss.md §5.2).
+    pub drag_coefficient: Option<DragTable>,
+    /// Buoyancy, paper eq. (21).
+    #[serde(default = "defaults::yes")]
+    pub buoyancy: bool,
+    /// Reaction on the fluid, paper eq. (24).
+    #[serde(default = "defaults::yes")]
+    pub reaction: bool,
+}
+
+impl Default for Coupling {
+    fn default() -> Self {
+        Coupling {
+            upstream: defaults::upstream(),
+            upstream_direction: defaults::upstream_direction(),
+            upstream_distance_widths: 1.0,
+            relative_velocity: true,
+            axial_drag: defaults::axial_drag(),
+            lambda_surface: defaults::lambda_surface(),
+            lambda_inner: defaults::lambda_inner(),
+            sub_member_length_m: None,
+            drag_coefficient: None,
+            buoyancy: true,
+            reaction: true,
+        }
+    }
+}
+
+/// Vector component selector for probes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Component {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+    /// Euclidean norm.
+    Magnitude,
+}
+
+impl Component {
+    /// Picks the component of a vector.
+    pub fn of(self, v: [f64; 3]) -> f64 {
+        match self {
+            Component::X => v[0],
+            Component::Y => v[1],
+            Component::Z => v[2],
+            Component::Magnitude => (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
+        }
+    }
+}
+
+/// `[[probe]]`: one column of `probes.csv`: `name`, `kind` and the kind's own keys.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "toml::Table")]
+pub struct Probe {
+    /// Column name.
+    pub name: String,
+    /// What it measures.
+    pub kind: ProbeKind,
+}
+
+impl TryFrom<toml::Table> for Probe {
+    type Error = String;
+
+    // serde cannot combine `flatten` with `deny_unknown_fields`, so the name is taken out here and
+    // the rest must match one kind exactly.
+    fn try_from(mut table: toml::Table) -> Result<Self, Self::Error> {
+        let name = match table.remove("name") {
+            Some(toml::Value::String(name)) => name,
+            Some(other) => return Err(format!("`name` must be a string, got {other}")),
+            None => return Err("missing key `name`".into()),
+        };
+        let kind = ProbeKind::deserialize(toml::Value::Table(table))
+            .map_err(|e| format!("probe `{name}`: {}", e.to_string().trim()))?;
+        Ok(Probe { name, kind })
+    }
+}
+
+/// The quantity a probe measures.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ProbeKind {
+    /// Fluid: furthest x of the connected water body, m.
+    SurgeFront,
+    /// Fluid: height of the water at the back wall (x ≤ `x_max_m`), m.
+    ColumnHeight {
+        /// Width of the band at the back wall, m.
+        x_max_m: f64,
+    },
+    /// Fluid: pressure at a point, Pa.
+    Pressure {
+        /// Position, m.
+        position_m: [f64; 3],
+    },
+    /// Fluid: velocity component at a point, m/s.
+    Velocity {
+        /// Position, m.
+        position_m: [f64; 3],
+        /// Component.
+        component: Component,
+    },
+    /// Structure: displacement component of a point of a member, m.
+    Displacement {
+        /// Member name.
+        member: String,
+        /// Position along the member, 0 = start, 1 = end.
+        eta: f64,
+        /// Component.
+        component: Component,
+    },
+}
+
+impl ProbeKind {
+    /// Which participant computes this probe.
+    pub fn role(&self) -> crate::Role {
+        match self {
+            ProbeKind::Displacement { .. } => crate::Role::Structure,
+            _ => crate::Role::Fluid,
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// VTU snapshot interval, s; absent = end time / 20; 0 = no VTU output.
+    pub vtk_interval_s: Option<f64>,
+    /// Write PNG plots of forces and probes at the end.
+    #[serde(default = "defaults::yes")]
+    pub plots: bool,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            vtk_interval_s: None,
+            plots: true,
+        }
+    }
+}
+
+impl Case {
+    /// Parses case text (already merged with overrides). Errors carry the dotted key path.
+    pub fn parse(text: &str) -> Result<Case, crate::ProtocolError> {
+        let value: toml::Table = toml::from_str(text)
+            .map_err(|e| crate::ProtocolError::Case(format!("TOML syntax: {}", e.message())))?;
+        Case::from_table(value)
+    }
+
+    /// Builds a case from a parsed table; an error names the key.
+    pub fn from_table(table: toml::Table) -> Result<Case, crate::ProtocolError> {
+        let value = toml::Value::Table(table);
+        serde_path_to_error::deserialize(value).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            let inner = inner.trim().trim_end_matches('\n').to_string();
+            if path == "." || path.is_empty() {
+                crate::ProtocolError::Case(inner)
+            } else {
+                crate::ProtocolError::Case(format!("key `{path}`: {inner}"))
+            }
+        })
+    }
+
+    /// The member index by name.
+    pub fn member_index(&self, name: &str) -> Option<usize> {
+        self.members.iter().position(|m| m.name == name)
+    }
+
+    /// The material by name.
+    pub fn material(&self, name: &str) -> Option<&Material> {
+        self.materials.iter().find(|m| m.name == name)
+    }
+
+    /// Whether the case has a fluid participant.
+    pub fn has_fluid(&self) -> bool {
+        self.fluid.is_some()
+    }
+
+    /// Whether the case has a structure participant.
+    pub fn has_structure(&self) -> bool {
+        !self.members.is_empty()
+    }
+
+    /// The structure section, defaulted when members exist without one.
+    pub fn structure_section(&self) -> StructureSection {
+        self.structure.clone().unwrap_or_default()
+    }
+
+    /// Number of windows: end time over dt, rounded to the nearest whole step.
+    pub fn n_steps(&self) -> u64 {
+        (self.run.end_time_s / self.run.dt_s).round().max(0.0) as u64
+    }
+}
+
+/// Default values, each with its source (also listed in docs/case-format.md).
+pub mod defaults {
+    use super::{AxialDrag, Support, Upstream};
+
+    /// Generous for the paper case (one 128 000-particle step takes about a second).
+    pub fn step_timeout_s() -> f64 {
+        120.0
+    }
+    /// Solvers may build large initial states.
+    pub fn handshake_timeout_s() -> f64 {
+        60.0
+    }
+    /// Paper Tables 1–2.
+    pub fn gravity_m_s2() -> [f64; 3] {
+        [0.0, 0.0, -9.8]
+    }
+    /// Paper Table 1.
+    pub fn water_density_kg_m3() -> f64 {
+        1000.0
+    }
+    /// Paper Table 1.
+    pub fn kinematic_viscosity_m2_s() -> f64 {
+        1.0e-6
+    }
+    /// The built-in ISPH solver.
+    pub fn fluid_solver() -> String {
+        "fluid-proc".into()
+    }
+    /// The built-in ASI-Gauss solver.
+    pub fn structure_solver() -> String {
+        "structure-proc".into()
+    }
+    /// `true`.
+    pub fn yes() -> bool {
+        true
+    }
+    /// `1.0`.
+    pub fn one() -> f64 {
+        1.0
+    }
+    /// Global x as the section's x' reference.
+    pub fn orientation() -> [f64; 3] {
+        [1.0, 0.0, 0.0]
+    }
+    /// A member end is free unless the case says otherwise.
+    pub fn support_free() -> Support {
+        Support::Free
+    }
+    /// Paper section 4 (1): sampled along a fixed direction.
+    pub fn upstream() -> Upstream {
+        Upstream::Fixed
+    }
+    /// Paper section 4 (1): −X, the dam-break flow direction.
+    pub fn upstream_direction() -> [f64; 3] {
+        [-1.0, 0.0, 0.0]
+    }
+    /// Paper section 6.
+    pub fn axial_drag() -> AxialDrag {
+        AxialDrag::AfterFracture
+    }
+    /// Paper eq. (20).
+    pub fn lambda_surface() -> f64 {
+        0.5
+    }
+    /// Paper eq. (20).
+    pub fn lambda_inner() -> f64 {
+        0.9
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+        [run]
+        dt_s = 1e-3
+        end_time_s = 0.1
+        [tank]
+        min_m = [0, 0, 0]
+        max_m = [1, 1, 1]
+        [fluid]
+        particle_diameter_m = 0.01
+        [[fluid.water]]
+        min_m = [0, 0, 0]
+        max_m = [0.5, 1, 0.2]
+        [[probe]]
+        name = "front"
+        kind = "surge_front"
+        [[probe]]
+        name = "tip"
+        kind = "displacement"
+        member = "m"
+        eta = 1.0
+        component = "x"
+    "#;
+
+    #[test]
+    fn minimal_case_parses_with_defaults() {
+        let case = Case::parse(MINIMAL).unwrap();
+        assert_eq!(case.physics.gravity_m_s2, [0.0, 0.0, -9.8]);
+        assert_eq!(case.coupling.lambda_inner, 0.9);
+        assert_eq!(case.n_steps(), 100);
+        assert_eq!(case.probes[0].kind, ProbeKind::SurgeFront);
+        assert!(matches!(
+            case.probes[1].kind,
+            ProbeKind::Displacement {
+                component: Component::X,
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn unknown_keys_are_named_with_their_path() {
+        let text = MINIMAL.replace("particle_diameter_m", "particle_diametr_m");
+        let err = Case::parse(&text).unwrap_err().to_string();
+        assert!(err.contains("fluid"), "{err}");
+        assert!(err.contains("particle_diametr_m"), "{err}");
+        let text = MINIMAL.replace("eta = 1.0", "eta = 1.0\nspeed = 3");
+        let err = Case::parse(&text).unwrap_err().to_string();
+        assert!(err.contains("speed"), "{err}");
+    }
+
+    #[test]
+    fn wrong_types_are_named_with_their_path() {
+        let text = MINIMAL.replace("dt_s = 1e-3", "dt_s = \"fast\"");
+        let err = Case::parse(&text).unwrap_err().to_string();
+        assert!(err.contains("run.dt_s"), "{err}");
+    }
+
+    #[test]
+    fn load_factor_history_is_piecewise_linear_and_held_outside() {
+        let load = PrescribedLoad {
+            member: "m".into(),
+            eta: 1.0,
+            force_n: [1.0, 0.0, 0.0],
+            time_s: vec![0.0, 1.0, 2.0],
+            factor: vec![0.0, 1.0, 0.5],
+        };
+        assert_eq!(load.factor_at(-1.0), 0.0);
+        assert!((load.factor_at(0.5) - 0.5).abs() < 1e-15);
+        assert!((load.factor_at(1.5) - 0.75).abs() < 1e-15);
+        assert_eq!(load.factor_at(3.0), 0.5);
+    }
+}

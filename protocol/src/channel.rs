@@ -1,0 +1,420 @@
+//! Typed iceoryx2 channels: zero-copy slices with a [`StepHeader`], control messages as bytes,
+//! and the event services that wake the receivers.
+//!
+//! Every service is created by the coordinator before it starts the participants and opened by
+//! the participants; both sides pass through the same `*_service` function here, so their
+//! quality-of-service settings always match. The run is lock-step, so a subscriber never holds
+//! more than a couple of samples: small buffers keep the preallocated shared memory small
+//! (see cosim-iceoryx2.md §3.8 for the formula).
+
+use std::fmt::Debug;
+use std::marker::PhantomData;
+use std::time::{Duration, Instant};
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use iceoryx2::service::port_factory::event::PortFactory as EventFactory;
+use iceoryx2::service::port_factory::publish_subscribe::PortFactory as PubSubFactory;
+use serde::{Deserialize, Serialize};
+
+use crate::ProtocolError;
+use crate::control;
+use crate::naming::RunId;
+use crate::wire::StepHeader;
+
+/// The iceoryx2 service flavour used everywhere (inter-process, single-threaded ports).
+pub type Ipc = ipc::Service;
+
+/// Event id with which iceoryx2 wakes a listener when a dead notifier's node is cleaned up.
+pub const EVENT_PEER_DEAD: usize = 250;
+/// Event id with which iceoryx2 wakes a listener when a notifier is dropped in an orderly way.
+pub const EVENT_PEER_LEFT: usize = 249;
+/// Largest event id in use.
+const EVENT_ID_MAX: usize = 255;
+
+/// What a data-plane record must be: a fixed-layout, copyable, shareable type.
+pub trait Record: Debug + ZeroCopySend + Copy + 'static {}
+impl<T: Debug + ZeroCopySend + Copy + 'static> Record for T {}
+
+/// Samples a subscriber may queue; the lock-step protocol needs at most two.
+const BUFFER: usize = 4;
+
+/// Whether this side creates the service (coordinator) or opens it (participant).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// Create the service; fails if it already exists (a run id collision is loud).
+    Create,
+    /// Open the service, retrying until it exists or the deadline passes.
+    Open {
+        /// When to give up.
+        deadline: Instant,
+    },
+}
+
+fn setup_err(what: &str, e: impl Debug) -> ProtocolError {
+    ProtocolError::Setup(format!("{what}: {e:?}"))
+}
+
+/// Retries `attempt` until it succeeds or the deadline passes (the owner may not be up yet).
+fn open_with_retry<T, E: Debug>(
+    what: &str,
+    deadline: Instant,
+    mut attempt: impl FnMut() -> Result<T, E>,
+) -> Result<T, ProtocolError> {
+    loop {
+        match attempt() {
+            Ok(v) => return Ok(v),
+            Err(e) if Instant::now() >= deadline => return Err(setup_err(what, e)),
+            Err(_) => std::thread::sleep(Duration::from_millis(5)),
+        }
+    }
+}
+
+/// Opens or creates the pub/sub service `cosim/<run>/<channel>` carrying `[T]` slices.
+fn data_service<T: Debug + ZeroCopySend + 'static>(
+    node: &Node<Ipc>,
+    run: &RunId,
+    channel: &str,
+    side: Side,
+) -> Result<PubSubFactory<Ipc, [T], StepHeader>, ProtocolError> {
+    let name = run.service(channel)?;
+    let build = || {
+        node.service_builder(&name)
+            .publish_subscribe::<[T]>()
+            .user_header::<StepHeader>()
+            .max_publishers(1)
+            .max_subscribers(1)
+            .subscriber_max_buffer_size(BUFFER)
+            .subscriber_max_borrowed_samples(1)
+            .history_size(0)
+    };
+    match side {
+        Side::Create => build().create().map_err(|e| setup_err(channel, e)),
+        Side::Open { deadline } => open_with_retry(channel, deadline, || build().open()),
+    }
+}
+
+/// Opens or creates the pub/sub service for control bytes.
+fn control_service(
+    node: &Node<Ipc>,
+    run: &RunId,
+    channel: &str,
+    side: Side,
+) -> Result<PubSubFactory<Ipc, [u8], ()>, ProtocolError> {
+    let name = run.service(channel)?;
+    let build = || {
+        node.service_builder(&name)
+            .publish_subscribe::<[u8]>()
+            .max_publishers(1)
+            .max_subscribers(1)
+            .subscriber_max_buffer_size(16)
+            .subscriber_max_borrowed_samples(1)
+            .enable_safe_overflow(false)
+            .history_size(0)
+    };
+    match side {
+        Side::Create => build().create().map_err(|e| setup_err(channel, e)),
+        Side::Open { deadline } => open_with_retry(channel, deadline, || build().open()),
+    }
+}
+
+/// Opens or creates an event service. Dead and dropped notifiers wake the listener.
+fn event_service(
+    node: &Node<Ipc>,
+    run: &RunId,
+    channel: &str,
+    side: Side,
+) -> Result<EventFactory<Ipc>, ProtocolError> {
+    let name = run.service(channel)?;
+    let build = || {
+        node.service_builder(&name)
+            .event()
+            .max_notifiers(4)
+            .max_listeners(1)
+            .event_id_max_value(EVENT_ID_MAX)
+            .notifier_dead_event(EventId::new(EVENT_PEER_DEAD))
+            .notifier_dropped_event(EventId::new(EVENT_PEER_LEFT))
+            .disable_notifier_created_event()
+    };
+    match side {
+        Side::Create => build().create().map_err(|e| setup_err(channel, e)),
+        Side::Open { deadline } => open_with_retry(channel, deadline, || build().open()),
+    }
+}
+
+/// Sending end of a data channel.
+pub struct Outbox<T: Record> {
+    publisher: Publisher<Ipc, [T], StepHeader>,
+    name: &'static str,
+}
+
+impl<T: Record> Outbox<T> {
+    /// Creates the publisher on `cosim/<run>/<channel>`, sized for `initial_len` items; longer
+    /// slices grow the shared segment (power-of-two steps), e.g. when fracture adds elements.
+    pub fn new(
+        node: &Node<Ipc>,
+        run: &RunId,
+        channel: &'static str,
+        side: Side,
+        initial_len: usize,
+    ) -> Result<Self, ProtocolError> {
+        let service = data_service::<T>(node, run, channel, side)?;
+        let publisher = service
+            .publisher_builder()
+            .initial_max_slice_len(initial_len.max(1))
+            .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            .max_loaned_samples(1)
+            .create()
+            .map_err(|e| setup_err(channel, e))?;
+        Ok(Outbox {
+            publisher,
+            name: channel,
+        })
+    }
+
+    /// Publishes `items` with `header` (its `n_items` is set here).
+    pub fn send(&self, mut header: StepHeader, items: &[T]) -> Result<(), ProtocolError> {
+        header.n_items = items.len() as u64;
+        let mut sample = self
+            .publisher
+            .loan_slice_uninit(items.len())
+            .map_err(|e| ProtocolError::Transport(format!("{}: loan: {e:?}", self.name)))?;
+        *sample.user_header_mut() = header;
+        let sample = sample.write_from_slice(items);
+        let _ = sample
+            .send()
+            .map_err(|e| ProtocolError::Transport(format!("{}: send: {e:?}", self.name)))?;
+        Ok(())
+    }
+}
+
+/// Receiving end of a data channel.
+pub struct Inbox<T: Record> {
+    subscriber: Subscriber<Ipc, [T], StepHeader>,
+    name: &'static str,
+}
+
+impl<T: Record> Inbox<T> {
+    /// Creates the subscriber on `cosim/<run>/<channel>`.
+    pub fn new(
+        node: &Node<Ipc>,
+        run: &RunId,
+        channel: &'static str,
+        side: Side,
+    ) -> Result<Self, ProtocolError> {
+        let service = data_service::<T>(node, run, channel, side)?;
+        let subscriber = service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| setup_err(channel, e))?;
+        Ok(Inbox {
+            subscriber,
+            name: channel,
+        })
+    }
+
+    /// Takes the oldest queued sample, copying its items into `out` (cleared first).
+    ///
+    /// Checks that the header's item count matches the slice; returns `None` if nothing is queued.
+    pub fn receive_into(&self, out: &mut Vec<T>) -> Result<Option<StepHeader>, ProtocolError> {
+        let Some(sample) = self
+            .subscriber
+            .receive()
+            .map_err(|e| ProtocolError::Transport(format!("{}: receive: {e:?}", self.name)))?
+        else {
+            return Ok(None);
+        };
+        let header = *sample.user_header();
+        let payload = sample.payload();
+        if header.n_items != payload.len() as u64 {
+            return Err(ProtocolError::Mismatch(format!(
+                "{}: header says {} items, slice has {}",
+                self.name,
+                header.n_items,
+                payload.len()
+            )));
+        }
+        out.clear();
+        out.extend_from_slice(payload);
+        Ok(Some(header))
+    }
+
+    /// Channel name, for messages.
+    pub fn name(&self) -> &'static str {
+        self.name
+    }
+}
+
+/// Sending end of a control channel (bincode messages).
+pub struct ControlOut<M> {
+    publisher: Publisher<Ipc, [u8], ()>,
+    name: &'static str,
+    _message: PhantomData<fn(M)>,
+}
+
+impl<M: Serialize> ControlOut<M> {
+    /// Creates the publisher on `cosim/<run>/<channel>`.
+    pub fn new(
+        node: &Node<Ipc>,
+        run: &RunId,
+        channel: &'static str,
+        side: Side,
+    ) -> Result<Self, ProtocolError> {
+        let service = control_service(node, run, channel, side)?;
+        let publisher = service
+            .publisher_builder()
+            .initial_max_slice_len(4096)
+            .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            .max_loaned_samples(1)
+            .create()
+            .map_err(|e| setup_err(channel, e))?;
+        Ok(ControlOut {
+            publisher,
+            name: channel,
+            _message: PhantomData,
+        })
+    }
+
+    /// Encodes and sends one message.
+    pub fn send(&self, message: &M) -> Result<(), ProtocolError> {
+        let bytes = control::encode(message)?;
+        let sample = self
+            .publisher
+            .loan_slice_uninit(bytes.len())
+            .map_err(|e| ProtocolError::Transport(format!("{}: loan: {e:?}", self.name)))?;
+        let _ = sample
+            .write_from_slice(&bytes)
+            .send()
+            .map_err(|e| ProtocolError::Transport(format!("{}: send: {e:?}", self.name)))?;
+        Ok(())
+    }
+}
+
+/// Receiving end of a control channel.
+pub struct ControlIn<M> {
+    subscriber: Subscriber<Ipc, [u8], ()>,
+    name: &'static str,
+    _message: PhantomData<fn() -> M>,
+}
+
+impl<M: for<'de> Deserialize<'de>> ControlIn<M> {
+    /// Creates the subscriber on `cosim/<run>/<channel>`.
+    pub fn new(
+        node: &Node<Ipc>,
+        run: &RunId,
+        channel: &'static str,
+        side: Side,
+    ) -> Result<Self, ProtocolError> {
+        let service = control_service(node, run, channel, side)?;
+        let subscriber = service
+            .subscriber_builder()
+            .create()
+            .map_err(|e| setup_err(channel, e))?;
+        Ok(ControlIn {
+            subscriber,
+            name: channel,
+            _message: PhantomData,
+        })
+    }
+
+    /// Takes and decodes the oldest queued message, if any.
+    pub fn receive(&self) -> Result<Option<M>, ProtocolError> {
+        match self
+            .subscriber
+            .receive()
+            .map_err(|e| ProtocolError::Transport(format!("{}: receive: {e:?}", self.name)))?
+        {
+            None => Ok(None),
+            Some(sample) => control::decode(sample.payload()).map(Some),
+        }
+    }
+}
+
+/// Wakes the other side (a notifier on an event service).
+pub struct Bell {
+    notifier: Notifier<Ipc>,
+    code: usize,
+}
+
+impl Bell {
+    /// Creates a notifier on `cosim/<run>/<channel>` that rings with event id `code`.
+    pub fn new(
+        node: &Node<Ipc>,
+        run: &RunId,
+        channel: &'static str,
+        side: Side,
+        code: u64,
+    ) -> Result<Self, ProtocolError> {
+        let service = event_service(node, run, channel, side)?;
+        let notifier = service
+            .notifier_builder()
+            .create()
+            .map_err(|e| setup_err(channel, e))?;
+        Ok(Bell {
+            notifier,
+            code: code as usize,
+        })
+    }
+
+    /// Rings (never blocks).
+    pub fn ring(&self) -> Result<(), ProtocolError> {
+        let _ = self
+            .notifier
+            .notify_with_custom_event_id(EventId::new(self.code))
+            .map_err(|e| ProtocolError::Transport(format!("notify: {e:?}")))?;
+        Ok(())
+    }
+}
+
+/// What woke a [`Doorbell`] wait.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Wake {
+    /// At least one ordinary notification arrived.
+    pub rung: bool,
+    /// A notifier's node died and was cleaned up.
+    pub peer_dead: bool,
+    /// A notifier was dropped (its owner is shutting down).
+    pub peer_left: bool,
+}
+
+/// Listening end of an event service: blocks in the kernel until rung or timed out.
+pub struct Doorbell {
+    listener: Listener<Ipc>,
+}
+
+impl Doorbell {
+    /// Creates the listener on `cosim/<run>/<channel>`.
+    pub fn new(
+        node: &Node<Ipc>,
+        run: &RunId,
+        channel: &'static str,
+        side: Side,
+    ) -> Result<Self, ProtocolError> {
+        let service = event_service(node, run, channel, side)?;
+        let listener = service
+            .listener_builder()
+            .create()
+            .map_err(|e| setup_err(channel, e))?;
+        Ok(Doorbell { listener })
+    }
+
+    /// Waits at most `timeout` for notifications and consumes all that are pending.
+    pub fn wait(&self, timeout: Duration) -> Result<Wake, ProtocolError> {
+        let mut wake = Wake::default();
+        let _ = self
+            .listener
+            .timed_wait(
+                |activation| match activation.id.as_value() {
+                    EVENT_PEER_DEAD => wake.peer_dead = true,
+                    EVENT_PEER_LEFT => wake.peer_left = true,
+                    _ => wake.rung = true,
+                },
+                timeout,
+            )
+            .map_err(|e| ProtocolError::Transport(format!("wait: {e:?}")))?;
+        Ok(wake)
+    }
+}

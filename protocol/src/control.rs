@@ -1,0 +1,264 @@
+//! Control-plane messages (handshake, per-window reports, errors, shutdown), encoded with
+//! serde + bincode 2.
+//!
+//! This is the only module that names `bincode`, so the encoding can be replaced without touching
+//! any solver. bincode is not self-describing: variants and fields are only ever appended, never
+//! reordered or removed, and every message starts with the protocol major version
+//! ([`Envelope::protocol_major`]) so that a peer of another major version is refused with a clear
+//! message instead of a decoding error.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{PROTOCOL_MAJOR, PROTOCOL_MINOR, ProtocolError};
+
+/// The two solver roles of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Role {
+    /// The fluid: samples velocity and λ_min at points, takes point reactions.
+    Fluid,
+    /// The structure: reports element segments, takes point loads.
+    Structure,
+}
+
+impl Role {
+    /// Lower-case name used in service names and messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Fluid => "fluid",
+            Role::Structure => "structure",
+        }
+    }
+
+    /// Event id a participant of this role notifies the coordinator with.
+    pub fn event_code(self) -> u64 {
+        match self {
+            Role::Fluid => 1,
+            Role::Structure => 2,
+        }
+    }
+}
+
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A participant's first message.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hello {
+    /// Role the participant plays.
+    pub role: Role,
+    /// Minor protocol version the participant implements.
+    pub protocol_minor: u32,
+    /// Solver name, e.g. `fluid-proc (ISPH)`.
+    pub solver: String,
+    /// Solver version.
+    pub version: String,
+    /// Process id.
+    pub pid: u32,
+}
+
+/// The coordinator's answer to [`Hello`]: everything the participant needs to set up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Welcome {
+    /// The run id.
+    pub run_id: String,
+    /// The validated case, overrides applied, as TOML text (parse with [`crate::scene::Case`]).
+    pub case_toml: String,
+    /// Folder of the case file, for resolving relative paths in it.
+    pub case_dir: String,
+    /// Window length, s.
+    pub dt_s: f64,
+    /// Number of windows in the run.
+    pub n_steps: u64,
+    /// A snapshot is wanted after every `snapshot_every` windows (and at t = 0); 0 = never.
+    pub snapshot_every: u64,
+    /// How long a participant waits for the coordinator before it gives up, s.
+    pub idle_timeout_s: f64,
+    /// Whether the run has a coupling partner (false: fluid-only or structure-only scene).
+    pub coupled: bool,
+}
+
+/// A participant's answer to [`Welcome`] once it has set itself up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Ready {
+    /// Names of the probe columns this participant reports every window, in order.
+    pub probe_names: Vec<String>,
+    /// Probe values at t = 0, same order.
+    pub initial_probes: Vec<f64>,
+    /// Counts for the summary, e.g. `("particles", 128000)`.
+    pub counts: Vec<(String, u64)>,
+}
+
+/// Something that happened inside a solver during a window (for `summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolverEvent {
+    /// Event kind, e.g. `fracture`.
+    pub kind: String,
+    /// Simulated time, s.
+    pub time_s: f64,
+    /// Member name (for structural events), or empty.
+    pub member: String,
+    /// Where it happened, m.
+    pub position_m: [f64; 3],
+    /// Free-form detail.
+    pub detail: String,
+}
+
+/// A participant's report at the end of window n.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Done {
+    /// The window index n (the participant is now at t_n+1).
+    pub step: u64,
+    /// Wall time the solver spent advancing, s.
+    pub advance_s: f64,
+    /// Wall time the solver spent answering samples in this window, s (fluid only).
+    pub sample_s: f64,
+    /// Named statistics of the window, e.g. `ppe_iterations`, `ppe_residual`.
+    pub stats: Vec<(String, f64)>,
+    /// Events of the window.
+    pub events: Vec<SolverEvent>,
+}
+
+/// A failure report; the participant exits after sending it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Failure {
+    /// Window in which it happened (`None` during set-up).
+    pub step: Option<u64>,
+    /// Short class: `config`, `numerical`, `protocol`.
+    pub kind: String,
+    /// One line saying what and why.
+    pub message: String,
+}
+
+/// Messages from a participant to the coordinator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Up {
+    /// First message.
+    Hello(Hello),
+    /// Set-up done.
+    Ready(Ready),
+    /// Window done.
+    Done(Done),
+    /// Failure; the participant exits.
+    Failure(Failure),
+}
+
+/// The shutdown reason of a run that reached its end time.
+pub const SHUTDOWN_COMPLETED: &str = "completed";
+
+/// Messages from the coordinator to a participant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Down {
+    /// Answer to hello.
+    Welcome(Welcome),
+    /// Stop now and exit 0 (end of run) or non-zero is up to the reason.
+    Shutdown {
+        /// Why (`completed`, `interrupted`, `<peer> failed: …`).
+        reason: String,
+    },
+}
+
+/// What goes on the wire: the protocol major version first, then the message.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Envelope<M> {
+    /// Must equal [`PROTOCOL_MAJOR`].
+    pub protocol_major: u32,
+    /// Sender's minor version.
+    pub protocol_minor: u32,
+    /// The message.
+    pub message: M,
+}
+
+/// Encodes a message with the current protocol version.
+pub fn encode<M: Serialize>(message: &M) -> Result<Vec<u8>, ProtocolError> {
+    let envelope = Envelope {
+        protocol_major: PROTOCOL_MAJOR,
+        protocol_minor: PROTOCOL_MINOR,
+        message,
+    };
+    bincode::serde::encode_to_vec(&envelope, bincode::config::standard())
+        .map_err(|e| ProtocolError::Encoding(format!("encode: {e}")))
+}
+
+/// Decodes a message, refusing another protocol major version.
+pub fn decode<M: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<M, ProtocolError> {
+    // The major version is the first field: read it alone first, so that a peer of another
+    // major version gets a version message rather than a garbled decoding error.
+    let (major, _): (u32, usize) =
+        bincode::serde::decode_from_slice(bytes, bincode::config::standard())
+            .map_err(|e| ProtocolError::Encoding(format!("decode version: {e}")))?;
+    if major != PROTOCOL_MAJOR {
+        return Err(ProtocolError::Version {
+            ours: PROTOCOL_MAJOR,
+            theirs: major,
+        });
+    }
+    let (envelope, _): (Envelope<M>, usize) =
+        bincode::serde::decode_from_slice(bytes, bincode::config::standard())
+            .map_err(|e| ProtocolError::Encoding(format!("decode: {e}")))?;
+    Ok(envelope.message)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_round_trip_through_bincode() {
+        let msgs = vec![
+            Up::Hello(Hello {
+                role: Role::Fluid,
+                protocol_minor: 0,
+                solver: "x".into(),
+                version: "1".into(),
+                pid: 7,
+            }),
+            Up::Done(Done {
+                step: 3,
+                advance_s: 0.5,
+                sample_s: 0.1,
+                stats: vec![("ppe_iterations".into(), 42.0)],
+                events: vec![SolverEvent {
+                    kind: "fracture".into(),
+                    time_s: 0.175,
+                    member: "prism".into(),
+                    position_m: [0.4, 0.1, 0.0],
+                    detail: String::new(),
+                }],
+            }),
+            Up::Failure(Failure {
+                step: Some(9),
+                kind: "numerical".into(),
+                message: "NaN".into(),
+            }),
+        ];
+        for m in msgs {
+            let bytes = encode(&m).unwrap();
+            assert_eq!(decode::<Up>(&bytes).unwrap(), m);
+        }
+    }
+
+    #[test]
+    fn another_major_version_is_refused_by_name() {
+        let envelope = Envelope {
+            protocol_major: PROTOCOL_MAJOR + 1,
+            protocol_minor: 0,
+            message: Down::Shutdown { reason: "x".into() },
+        };
+        let bytes = bincode::serde::encode_to_vec(&envelope, bincode::config::standard()).unwrap();
+        match decode::<Down>(&bytes) {
+            Err(ProtocolError::Version { ours, theirs }) => {
+                assert_eq!((ours, theirs), (PROTOCOL_MAJOR, PROTOCOL_MAJOR + 1))
+            }
+            other => panic!("expected a version error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn garbage_is_an_error_not_a_panic() {
+        assert!(decode::<Up>(&[0xff, 0xff, 0xff]).is_err());
+        assert!(decode::<Up>(&[]).is_err());
+    }
+}

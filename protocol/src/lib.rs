@@ -1,0 +1,73 @@
+//! # protocol: the wire contract of the unresolved FSI co-simulation
+//!
+//! Three processes take part in a run: the **coordinator** (case, coupling model, outputs), a
+//! **fluid** (samples velocity and λ_min at points, takes point reactions) and a **structure**
+//! (reports element segments, takes point loads). They exchange data every window over iceoryx2
+//! shared memory. This crate is everything they share and nothing else (no physics):
+//!
+//! - [`wire`]: the `#[repr(C)]` zero-copy records of the data plane, with versioned type names;
+//! - [`control`]: handshake, reports, errors and shutdown, serde + bincode 2 (only there);
+//! - [`case`]: the case-file schema the participants receive in the welcome;
+//! - [`naming`]: run ids, per-run service names and iceoryx2 configuration, leftover sweeping;
+//! - [`channel`], [`link`]: typed channels and the channel set of each role, for both sides;
+//! - [`runtime`]: the participant runtime — implement [`runtime::FluidSolver`] or
+//!   [`runtime::StructureSolver`] and call [`runtime::run_fluid`] / [`runtime::run_structure`].
+//!
+//! The message layouts, the step order and a minimal participant are in `docs/protocol.md`.
+#![warn(missing_docs)]
+
+pub mod case;
+pub mod channel;
+pub mod control;
+pub mod link;
+pub mod naming;
+pub mod process;
+pub mod runtime;
+pub mod wire;
+
+pub use control::Role;
+
+/// Major protocol version: part of every type name (`/v1`) and checked in every control message.
+pub const PROTOCOL_MAJOR: u32 = 1;
+/// Minor protocol version: additions that older peers may ignore.
+pub const PROTOCOL_MINOR: u32 = 0;
+
+/// Errors of the transport and the protocol.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ProtocolError {
+    /// Creating a node, service or port failed.
+    Setup(String),
+    /// A control message could not be encoded or decoded.
+    Encoding(String),
+    /// The peer speaks another major protocol version.
+    Version {
+        /// Our major version.
+        ours: u32,
+        /// Theirs.
+        theirs: u32,
+    },
+    /// Sending or receiving failed.
+    Transport(String),
+    /// A message did not match what was expected (step, run, item count, epoch).
+    Mismatch(String),
+    /// A case file could not be read.
+    Case(String),
+}
+
+impl std::fmt::Display for ProtocolError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ProtocolError::Setup(m) => write!(f, "set-up failed: {m}"),
+            ProtocolError::Encoding(m) => write!(f, "control message: {m}"),
+            ProtocolError::Version { ours, theirs } => write!(
+                f,
+                "protocol version mismatch: we speak v{ours}, the peer speaks v{theirs}"
+            ),
+            ProtocolError::Transport(m) => write!(f, "transport: {m}"),
+            ProtocolError::Mismatch(m) => write!(f, "protocol mismatch: {m}"),
+            ProtocolError::Case(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for ProtocolError {}

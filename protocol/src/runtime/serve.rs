@@ -1,0 +1,357 @@
+//! What both participant roles share: command line, handshake, waiting, failure reports.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::Parser;
+use iceoryx2::prelude::*;
+
+use super::{CheckError, Setup, SolverError, read_case_for_check};
+use crate::case::Case;
+use crate::channel::{Ipc, Side};
+use crate::control::{Down, Failure, Hello, Role, Up, Welcome};
+use crate::link::{FluidLink, ParticipantCommon, StructureLink, participant_node};
+use crate::naming::RunId;
+use crate::process::process_alive;
+use crate::{PROTOCOL_MINOR, ProtocolError};
+
+/// Longest single sleep in a wait, so liveness is checked often.
+const WAIT_SLICE: Duration = Duration::from_millis(200);
+/// How long a participant tries to open the coordinator's services.
+const OPEN_TIMEOUT: Duration = Duration::from_secs(30);
+
+/// Command line of every participant.
+#[derive(Parser, Debug)]
+#[command(
+    about = "A participant of an unresolved FSI co-simulation (started by `coordinator run`)."
+)]
+struct Cli {
+    /// Join the run with this id (the coordinator passes it).
+    #[arg(
+        long,
+        value_name = "ID",
+        conflicts_with = "check",
+        required_unless_present = "check"
+    )]
+    run_id: Option<String>,
+    /// Check that a case file is valid for this solver (`-` reads it from standard input), then
+    /// exit: 0 if it is, 2 with one line per problem if not.
+    #[arg(long, value_name = "CASE")]
+    check: Option<PathBuf>,
+}
+
+/// How a participant process ends.
+pub(crate) struct Exit {
+    pub code: u8,
+    pub message: String,
+}
+
+impl Exit {
+    fn new(code: u8, message: impl Into<String>) -> Self {
+        Exit {
+            code,
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn report(self, who: &str) -> ExitCode {
+        if !self.message.is_empty() {
+            eprintln!("[{who}] {}", self.message);
+        }
+        ExitCode::from(self.code)
+    }
+}
+
+/// Exit code: a solver or protocol failure.
+pub(crate) const EXIT_FAILED: u8 = 1;
+/// Exit code: invalid case or options.
+pub(crate) const EXIT_INVALID: u8 = 2;
+/// Exit code: the coordinator vanished or stopped answering.
+pub(crate) const EXIT_ORPHANED: u8 = 3;
+
+/// What the command line asked for.
+pub(crate) enum Mode {
+    Check(PathBuf),
+    Join(RunId),
+}
+
+pub(crate) fn parse_cli() -> Result<Mode, Exit> {
+    let cli = Cli::parse();
+    match (cli.check, cli.run_id) {
+        (Some(path), _) => Ok(Mode::Check(path)),
+        (None, Some(id)) => RunId::parse(&id)
+            .map(Mode::Join)
+            .map_err(|e| Exit::new(EXIT_INVALID, e.to_string())),
+        (None, None) => Err(Exit::new(
+            EXIT_INVALID,
+            "either --run-id or --check is required",
+        )),
+    }
+}
+
+/// `--check`: parses the case and runs the solver's own checks; one line per problem.
+pub(crate) fn check_mode(
+    path: &std::path::Path,
+    check: impl FnOnce(&Case, &std::path::Path) -> Vec<CheckError>,
+) -> Exit {
+    let (case, dir) = match read_case_for_check(path) {
+        Ok(v) => v,
+        Err(e) => return Exit::new(EXIT_INVALID, e),
+    };
+    let problems = check(&case, &dir);
+    if problems.is_empty() {
+        return Exit::new(0, "");
+    }
+    let lines: Vec<String> = problems
+        .iter()
+        .map(|p| format!("key `{}`: {}", p.key, p.reason))
+        .collect();
+    Exit::new(EXIT_INVALID, lines.join("\n"))
+}
+
+/// The per-role endpoint bundle.
+pub(crate) trait Endpoint: Sized {
+    type Record: std::fmt::Debug + ZeroCopySend + Copy + 'static;
+    const ROLE: Role;
+    fn open(node: &Node<Ipc>, run: &RunId, side: Side) -> Result<Self, ProtocolError>;
+    fn common(&self) -> &ParticipantCommon<Self::Record>;
+}
+
+impl Endpoint for FluidLink {
+    type Record = crate::wire::ParticleRecord;
+    const ROLE: Role = Role::Fluid;
+    fn open(node: &Node<Ipc>, run: &RunId, side: Side) -> Result<Self, ProtocolError> {
+        FluidLink::open(node, run, side)
+    }
+    fn common(&self) -> &ParticipantCommon<Self::Record> {
+        &self.common
+    }
+}
+
+impl Endpoint for StructureLink {
+    type Record = crate::wire::BeamRecord;
+    const ROLE: Role = Role::Structure;
+    fn open(node: &Node<Ipc>, run: &RunId, side: Side) -> Result<Self, ProtocolError> {
+        StructureLink::open(node, run, side)
+    }
+    fn common(&self) -> &ParticipantCommon<Self::Record> {
+        &self.common
+    }
+}
+
+/// What a wait delivered.
+pub(crate) enum Incoming<T> {
+    Data(T),
+    Shutdown(String),
+}
+
+/// An open connection to the coordinator (before and after the welcome).
+pub(crate) struct Connection<L: Endpoint> {
+    pub run: RunId,
+    pub link: L,
+    coordinator_pid: Option<u32>,
+    idle_timeout_s: f64,
+    // Dropped last: ports (in `link`) must go before their node.
+    node: Node<Ipc>,
+}
+
+impl<L: Endpoint> Connection<L> {
+    /// Opens the run's services (created by the coordinator).
+    fn open(run: RunId) -> Result<Connection<L>, Exit> {
+        let node = participant_node(&run, L::ROLE).map_err(setup_exit)?;
+        let side = Side::Open {
+            deadline: Instant::now() + OPEN_TIMEOUT,
+        };
+        let link = L::open(&node, &run, side).map_err(setup_exit)?;
+        Ok(Connection {
+            coordinator_pid: run.coordinator_pid(),
+            run,
+            link,
+            idle_timeout_s: OPEN_TIMEOUT.as_secs_f64(),
+            node,
+        })
+    }
+
+    /// Sends a message to the coordinator and wakes it.
+    pub fn send_up(&self, message: &Up) -> Result<(), Exit> {
+        let common = self.link.common();
+        common.up.send(message).map_err(transport_exit)?;
+        common.bell.ring().map_err(transport_exit)
+    }
+
+    /// Wakes the coordinator (after data-plane sends).
+    pub fn ring(&self) -> Result<(), Exit> {
+        self.link.common().bell.ring().map_err(transport_exit)
+    }
+
+    /// Reports a failure to the coordinator and returns the exit for it.
+    pub fn fail(&self, step: Option<u64>, error: &SolverError) -> Exit {
+        let failure = Up::Failure(Failure {
+            step,
+            kind: error.kind.name().to_string(),
+            message: error.message.clone(),
+        });
+        // The coordinator may already be gone; the exit code tells the rest.
+        let _ = self.send_up(&failure);
+        let code = if error.kind == super::ErrorKind::Config && step.is_none() {
+            EXIT_INVALID
+        } else {
+            EXIT_FAILED
+        };
+        let at = step.map(|s| format!(" at step {s}")).unwrap_or_default();
+        Exit::new(code, format!("{error}{at}"))
+    }
+
+    /// Waits until `poll` yields something, checking the coordinator's liveness and the idle
+    /// deadline between sleeps in the kernel (no spinning).
+    fn wait<T>(
+        &self,
+        what: &str,
+        mut poll: impl FnMut(&Self) -> Result<Option<T>, ProtocolError>,
+    ) -> Result<T, Exit> {
+        let deadline = Instant::now() + Duration::from_secs_f64(self.idle_timeout_s.max(1.0));
+        loop {
+            if let Some(value) = poll(self).map_err(|e| self.protocol_exit(e))? {
+                return Ok(value);
+            }
+            if let Some(pid) = self.coordinator_pid
+                && !process_alive(pid)
+            {
+                // Free what the dead coordinator held, so nothing of the run outlives us.
+                let _ = self.node.try_cleanup_dead_nodes();
+                return Err(Exit::new(
+                    EXIT_ORPHANED,
+                    format!("the coordinator (pid {pid}) is gone while waiting for {what}"),
+                ));
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                return Err(Exit::new(
+                    EXIT_ORPHANED,
+                    format!(
+                        "no word from the coordinator for {:.0} s while waiting for {what}",
+                        self.idle_timeout_s
+                    ),
+                ));
+            }
+            let wake = self
+                .link
+                .common()
+                .doorbell
+                .wait(WAIT_SLICE.min(deadline - now))
+                .map_err(transport_exit)?;
+            if wake.peer_dead {
+                let _ = self.node.try_cleanup_dead_nodes();
+            }
+        }
+    }
+
+    /// Waits for data; a shutdown message wins.
+    pub fn wait_for_work<T>(
+        &self,
+        what: &str,
+        mut poll: impl FnMut(&Self) -> Result<Option<T>, ProtocolError>,
+    ) -> Result<Incoming<T>, Exit> {
+        self.wait(what, |s| {
+            match s.link.common().down.receive()? {
+                Some(Down::Shutdown { reason }) => return Ok(Some(Incoming::Shutdown(reason))),
+                Some(Down::Welcome(_)) => {
+                    return Err(ProtocolError::Mismatch("a second welcome".into()));
+                }
+                None => {}
+            }
+            poll(s).map(|v| v.map(Incoming::Data))
+        })
+    }
+
+    /// Checks a data header against the expected window.
+    pub fn check_header(
+        &self,
+        channel: &str,
+        header: &crate::wire::StepHeader,
+        step: u64,
+    ) -> Result<(), Exit> {
+        if header.run_tag != self.run.tag() || header.step != step {
+            return Err(self.protocol_exit(ProtocolError::Mismatch(format!(
+                "{channel}: expected run tag {:#x} step {step}, got tag {:#x} step {}",
+                self.run.tag(),
+                header.run_tag,
+                header.step
+            ))));
+        }
+        Ok(())
+    }
+
+    fn protocol_exit(&self, e: ProtocolError) -> Exit {
+        self.fail(None, &SolverError::protocol(e.to_string()))
+    }
+}
+
+/// A joined run: the connection plus what the welcome said.
+pub(crate) struct Session<L: Endpoint> {
+    pub conn: Connection<L>,
+    pub setup: Setup,
+    pub welcome: Welcome,
+}
+
+impl<L: Endpoint> Session<L> {
+    /// Opens the run's services, says hello and waits for the welcome.
+    pub fn connect(run: RunId, solver: &str, version: &str) -> Result<Session<L>, Exit> {
+        let mut conn = Connection::<L>::open(run)?;
+        conn.send_up(&Up::Hello(Hello {
+            role: L::ROLE,
+            protocol_minor: PROTOCOL_MINOR,
+            solver: solver.to_string(),
+            version: version.to_string(),
+            pid: std::process::id(),
+        }))?;
+        let welcome = match conn.wait("the welcome", |c| c.link.common().down.receive())? {
+            Down::Welcome(w) => w,
+            Down::Shutdown { reason } => {
+                return Err(Exit::new(0, format!("shut down before start: {reason}")));
+            }
+        };
+        conn.idle_timeout_s = welcome.idle_timeout_s;
+        let case = Case::parse(&welcome.case_toml).map_err(|e| {
+            conn.fail(
+                None,
+                &SolverError::config(format!("case from the coordinator: {e}")),
+            )
+        })?;
+        let setup = Setup {
+            case,
+            case_dir: PathBuf::from(&welcome.case_dir),
+            run_id: welcome.run_id.clone(),
+            dt_s: welcome.dt_s,
+            n_steps: welcome.n_steps,
+            coupled: welcome.coupled,
+        };
+        Ok(Session {
+            conn,
+            setup,
+            welcome,
+        })
+    }
+
+    /// Whether a snapshot is due once `completed_windows` windows are done (0 = the start).
+    pub fn snapshot_due(&self, completed_windows: u64) -> bool {
+        let every = self.welcome.snapshot_every;
+        every > 0 && (completed_windows % every == 0 || completed_windows == self.welcome.n_steps)
+    }
+}
+
+/// Logs why the coordinator shut us down, unless the run simply completed.
+pub(crate) fn note_shutdown(who: &str, reason: &str) {
+    if reason != crate::control::SHUTDOWN_COMPLETED {
+        eprintln!("[{who}] shut down by the coordinator: {reason}");
+    }
+}
+
+fn setup_exit(e: ProtocolError) -> Exit {
+    Exit::new(EXIT_ORPHANED, format!("cannot join the run: {e}"))
+}
+
+fn transport_exit(e: ProtocolError) -> Exit {
+    Exit::new(EXIT_FAILED, format!("transport: {e}"))
+}

@@ -1,0 +1,208 @@
+//! `rigid-structure`: a reference structure participant made of fixed, straight members.
+//!
+//! Each case member is split into `elements_per_member` equal elements that never move. The
+//! loads it receives are checked (known element, ξ in [−1, 1], finite force), split to the nodes
+//! by paper eqs. (22)–(23), and summed per member; the sums are reported as probes
+//! `<member>_load_{x,y,z}_n`. Displacement probes read 0. It shows the smallest complete
+//! structure participant and verifies the load path of the framework.
+//!
+//! It depends on `protocol` only.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::ExitCode;
+
+use protocol::case::{Case, ProbeKind};
+use protocol::runtime::{
+    CheckError, Setup, SolverError, StepReport, StructureSolver, Window, parse_options,
+    run_structure,
+};
+use protocol::wire::{BeamRecord, ElementSegment, PointLoad};
+use serde::Deserialize;
+
+/// `[structure.options]` of this solver.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Options {
+    /// Elements each member is split into.
+    #[serde(default = "one")]
+    elements_per_member: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+const KEY: &str = "structure.options";
+
+fn options_of(case: &Case) -> Result<Options, CheckError> {
+    parse_options(&case.structure_section().options, KEY)
+}
+
+struct RigidStructure {
+    segments: Vec<ElementSegment>,
+    index: HashMap<u64, usize>,
+    member_names: Vec<String>,
+    member_loads: Vec<[f64; 3]>,
+    /// Names of the case's displacement probes (a rigid member never moves: they read 0).
+    displacement_probes: Vec<String>,
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn normalized(v: [f64; 3]) -> Option<[f64; 3]> {
+    let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    (n > 1e-12).then(|| v.map(|c| c / n))
+}
+
+impl StructureSolver for RigidStructure {
+    const NAME: &'static str = "rigid-structure";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+
+    fn check(case: &Case, _case_dir: &Path) -> Vec<CheckError> {
+        match options_of(case) {
+            Err(e) => vec![e],
+            Ok(o) if o.elements_per_member == 0 => {
+                vec![CheckError::new(
+                    format!("{KEY}.elements_per_member"),
+                    "must be at least 1",
+                )]
+            }
+            Ok(_) => Vec::new(),
+        }
+    }
+
+    fn start(setup: &Setup) -> Result<Self, SolverError> {
+        let case = &setup.case;
+        let options = options_of(case)
+            .map_err(|e| SolverError::config(format!("{}: {}", e.key, e.reason)))?;
+        let n = options.elements_per_member;
+        let mut segments = Vec::new();
+        for (m, member) in case.members.iter().enumerate() {
+            let (a, b) = (member.start_m, member.end_m);
+            let axis = normalized([b[0] - a[0], b[1] - a[1], b[2] - a[2]]).ok_or_else(|| {
+                SolverError::config(format!("member `{}` has zero length", member.name))
+            })?;
+            let r = member.orientation;
+            let along = r[0] * axis[0] + r[1] * axis[1] + r[2] * axis[2];
+            let e_x = normalized([
+                r[0] - along * axis[0],
+                r[1] - along * axis[1],
+                r[2] - along * axis[2],
+            ])
+            .or_else(|| normalized(cross(axis, [0.0, 1.0, 0.0])))
+            .or_else(|| normalized(cross(axis, [1.0, 0.0, 0.0])))
+            .ok_or_else(|| SolverError::config("cannot orient a section"))?;
+            for k in 0..n {
+                let (w0, w1) = (f64::from(k) / f64::from(n), f64::from(k + 1) / f64::from(n));
+                let at = |w: f64| [0, 1, 2].map(|i| a[i] + w * (b[i] - a[i]));
+                segments.push(ElementSegment {
+                    element_id: segments.len() as u64,
+                    member_index: m as u64,
+                    flags: 0,
+                    x0_m: at(w0),
+                    x1_m: at(w1),
+                    v0_m_s: [0.0; 3],
+                    v1_m_s: [0.0; 3],
+                    section_axis_x: e_x,
+                    section_size_m: [member.section.width_m, member.section.depth_m],
+                });
+            }
+        }
+        let index = segments
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (s.element_id, i))
+            .collect();
+        let displacement_probes = case
+            .probes
+            .iter()
+            .filter(|p| matches!(p.kind, ProbeKind::Displacement { .. }))
+            .map(|p| p.name.clone())
+            .collect();
+        Ok(RigidStructure {
+            segments,
+            index,
+            member_names: case.members.iter().map(|m| m.name.clone()).collect(),
+            member_loads: vec![[0.0; 3]; case.members.len()],
+            displacement_probes,
+        })
+    }
+
+    fn probe_names(&self) -> Vec<String> {
+        let mut names = self.displacement_probes.clone();
+        names.extend(
+            self.member_names
+                .iter()
+                .flat_map(|m| ["x", "y", "z"].map(|c| format!("{m}_load_{c}_n"))),
+        );
+        names
+    }
+
+    fn probes(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.displacement_probes.iter().map(|_| 0.0));
+        out.extend(self.member_loads.iter().flatten());
+    }
+
+    fn counts(&self) -> Vec<(String, u64)> {
+        vec![("elements".into(), self.segments.len() as u64)]
+    }
+
+    fn segments(&self, out: &mut Vec<ElementSegment>) -> u64 {
+        out.clear();
+        out.extend_from_slice(&self.segments);
+        0
+    }
+
+    fn advance(
+        &mut self,
+        _window: &Window,
+        loads: &[PointLoad],
+    ) -> Result<StepReport, SolverError> {
+        self.member_loads.iter_mut().for_each(|l| *l = [0.0; 3]);
+        for load in loads {
+            let Some(&i) = self.index.get(&load.element_id) else {
+                return Err(SolverError::protocol(format!(
+                    "a load on unknown element {}",
+                    load.element_id
+                )));
+            };
+            if !(-1.0..=1.0).contains(&load.xi) || !load.force_n.iter().all(|f| f.is_finite()) {
+                return Err(SolverError::protocol(format!("an invalid load {load:?}")));
+            }
+            // eqs. (22)–(23): what reaches the two nodes
+            let (f1, f2) = load.nodal_split();
+            let total = &mut self.member_loads[self.segments[i].member_index as usize];
+            for k in 0..3 {
+                total[k] += f1[k] + f2[k];
+            }
+        }
+        Ok(StepReport::default())
+    }
+
+    fn snapshot(&self, out: &mut Vec<BeamRecord>) {
+        out.clear();
+        out.extend(self.segments.iter().map(|s| BeamRecord {
+            element_id: s.element_id,
+            member_index: s.member_index,
+            flags: 0,
+            x0_m: s.x0_m,
+            x1_m: s.x1_m,
+            u0_m: [0.0; 3],
+            u1_m: [0.0; 3],
+            section_size_m: s.section_size_m,
+            section_forces: [0.0; 6],
+        }));
+    }
+}
+
+fn main() -> ExitCode {
+    run_structure::<RigidStructure>()
+}
