@@ -80,6 +80,12 @@ pub struct Welcome {
     pub coupled: bool,
 }
 
+/// Whether a snapshot is taken once `completed` windows are done: at the start, every
+/// `every` windows and at the end (`every` = 0: never). Both sides of the protocol use this rule.
+pub fn snapshot_due(completed: u64, every: u64, n_steps: u64) -> bool {
+    every > 0 && (completed.is_multiple_of(every) || completed == n_steps)
+}
+
 /// A participant's answer to [`Welcome`] once it has set itself up.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ready {

@@ -17,8 +17,8 @@ pub fn submerged_length(
     lambda_surface: f64,
     lambda_inner: f64,
 ) -> f64 {
-    if !(lambda >= lambda_surface) {
-        // also catches NaN: a NaN sample must not produce a load (the fluid reports it)
+    if lambda.is_nan() || lambda < lambda_surface {
+        // a NaN sample must not produce a load (the coupling model reports it)
         0.0
     } else if lambda > lambda_inner {
         sub_length

@@ -1,5 +1,5 @@
-//! `forces.csv` and `probes.csv`: plain CSV, one row per step, flushed after every row so that
-//! a run that fails or is killed leaves every finished step readable.
+//! `forces.csv` and `probes.csv`: plain CSV, flushed after every window so that a run that fails
+//! or is killed leaves every finished step readable.
 //!
 //! Hand-written: the files hold numbers and validated names only (no quoting is ever needed),
 //! which a general CSV crate would not simplify.
@@ -37,7 +37,7 @@ impl CsvFile {
         })
     }
 
-    /// Writes and flushes one row; its length must match the header.
+    /// Writes one row (buffered; see [`CsvFile::flush`]); its length must match the header.
     pub fn row(&mut self, cells: &[Cell<'_>]) -> std::io::Result<()> {
         if cells.len() != self.columns {
             return Err(std::io::Error::other(format!(
@@ -56,7 +56,11 @@ impl CsvFile {
                 Cell::Text(t) => self.out.write_all(t.as_bytes())?,
             }
         }
-        self.out.write_all(b"\n")?;
+        self.out.write_all(b"\n")
+    }
+
+    /// Pushes the buffered rows to the file.
+    pub fn flush(&mut self) -> std::io::Result<()> {
         self.out.flush()
     }
 }

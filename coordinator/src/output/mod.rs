@@ -210,6 +210,20 @@ impl Outputs {
             .map_err(|e| io_error(&self.dir.join("coupling.csv"), e))
     }
 
+    /// Flushes the CSV files (once per window, so every finished window is on disk).
+    pub fn flush(&mut self) -> Result<(), String> {
+        let dir = &self.dir;
+        self.forces
+            .flush()
+            .map_err(|e| io_error(&dir.join("forces.csv"), e))?;
+        self.probes
+            .flush()
+            .map_err(|e| io_error(&dir.join("probes.csv"), e))?;
+        self.coupling
+            .flush()
+            .map_err(|e| io_error(&dir.join("coupling.csv"), e))
+    }
+
     /// Writes `vtk/fluid_<step>.vtu` and rewrites `vtk/fluid.pvd`.
     pub fn fluid_snapshot(
         &mut self,

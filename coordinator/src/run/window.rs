@@ -89,9 +89,10 @@ pub(super) fn step_all(
     let mut out = Outputs::create(&options.out_dir, member_names, started.probe_names)
         .map_err(Stop::coordinator)?;
     out.probe_row(0.0, &started.initial_probes)
+        .and_then(|()| out.flush())
         .map_err(Stop::coordinator)?;
     let every = started.snapshot_every;
-    let due = |completed: u64| every > 0 && (completed % every == 0 || completed == n_steps);
+    let due = |completed: u64| protocol::control::snapshot_due(completed, every, n_steps);
     let mut buffers = Buffers::default();
     if due(0) {
         let t = Instant::now();
@@ -279,6 +280,7 @@ pub(super) fn step_all(
         }
         let t_next = (n + 1) as f64 * dt;
         out.probe_row(t_next, &probes).map_err(io)?;
+        out.flush().map_err(io)?;
         if due(n + 1) {
             snapshots(fleet, run, n + 1, &mut out, &mut buffers, timeout)?;
         }

@@ -116,7 +116,10 @@ fn serve<S: FluidSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
                 .map(Work::Reactions))
         })?;
         match work {
-            Incoming::Shutdown(reason) => return Ok(note_shutdown(S::NAME, &reason)),
+            Incoming::Shutdown(reason) => {
+                note_shutdown(S::NAME, &reason);
+                return Ok(());
+            }
             Incoming::Data(Work::Points(h)) => {
                 conn.check_header("fluid/points", &h, step)?;
                 let started = Instant::now();

@@ -336,8 +336,11 @@ impl<L: Endpoint> Session<L> {
 
     /// Whether a snapshot is due once `completed_windows` windows are done (0 = the start).
     pub fn snapshot_due(&self, completed_windows: u64) -> bool {
-        let every = self.welcome.snapshot_every;
-        every > 0 && (completed_windows % every == 0 || completed_windows == self.welcome.n_steps)
+        crate::control::snapshot_due(
+            completed_windows,
+            self.welcome.snapshot_every,
+            self.welcome.n_steps,
+        )
     }
 }
 

@@ -105,7 +105,10 @@ fn serve<S: StructureSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
     loop {
         let work = conn.wait_for_work("loads", |c| c.link.loads.receive_into(&mut loads))?;
         let h = match work {
-            Incoming::Shutdown(reason) => return Ok(note_shutdown(S::NAME, &reason)),
+            Incoming::Shutdown(reason) => {
+                note_shutdown(S::NAME, &reason);
+                return Ok(());
+            }
             Incoming::Data(h) => h,
         };
         conn.check_header("structure/loads", &h, step)?;

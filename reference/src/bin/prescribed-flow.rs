@@ -219,8 +219,8 @@ impl FluidSolver for PrescribedFlow {
                     "a non-finite point reaction {r:?}"
                 )));
             }
-            for k in 0..3 {
-                sum[k] += r.force_n[k];
+            for (s, f) in sum.iter_mut().zip(r.force_n) {
+                *s += f;
             }
         }
         self.reaction_sum = sum;

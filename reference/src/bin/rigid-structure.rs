@@ -180,8 +180,8 @@ impl StructureSolver for RigidStructure {
             // eqs. (22)–(23): what reaches the two nodes
             let (f1, f2) = load.nodal_split();
             let total = &mut self.member_loads[self.segments[i].member_index as usize];
-            for k in 0..3 {
-                total[k] += f1[k] + f2[k];
+            for (k, t) in total.iter_mut().enumerate() {
+                *t += f1[k] + f2[k];
             }
         }
         Ok(StepReport::default())
