@@ -64,7 +64,7 @@ pub struct Hello {
 pub struct Welcome {
     /// The run id.
     pub run_id: String,
-    /// The validated case, overrides applied, as TOML text (parse with [`crate::scene::Case`]).
+    /// The validated case, overrides applied, as TOML text (parse with [`crate::case::Case`]).
     pub case_toml: String,
     /// Folder of the case file, for resolving relative paths in it.
     pub case_dir: String,

@@ -70,12 +70,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn rows_are_readable_while_the_file_is_still_open() {
+    fn flushed_rows_are_readable_while_the_file_is_still_open() {
         let path = std::env::temp_dir().join(format!("cosim-csv-{}.csv", std::process::id()));
         let mut f =
             CsvFile::create(&path, &["time_s".into(), "member".into(), "fx_n".into()]).unwrap();
         f.row(&[Cell::Num(0.0005), Cell::Text("prism"), Cell::Num(-1.25e-3)])
             .unwrap();
+        f.flush().unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert_eq!(text, "time_s,member,fx_n\n0.0005,prism,-0.00125\n");
         assert!(f.row(&[Cell::Num(1.0)]).is_err());
