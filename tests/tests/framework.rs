@@ -509,3 +509,47 @@ fn previous_outputs_are_protected() {
     assert!(o.status.success());
     assert_eq!(summary(out.path())["steps"], 3);
 }
+
+/// A scene without members starts no structure process and does no coupling work; the fluid
+/// still steps and answers its probes (here the analytic hydrostatic pressure).
+#[test]
+fn fluid_only_scene_starts_no_structure() {
+    let dir = Scratch::new("fluid-only");
+    std::fs::create_dir_all(dir.path()).unwrap();
+    let text = r#"
+[run]
+dt_s = 1.0e-3
+end_time_s = 0.01
+[tank]
+min_m = [0.0, 0.0, 0.0]
+max_m = [1.0, 0.5, 0.5]
+[fluid]
+solver = "prescribed-flow"
+particle_diameter_m = 0.01
+[fluid.options]
+velocity_m_s = [0.5, 0.0, 0.0]
+surface_height_m = 0.2
+[[probe]]
+name = "p_floor_pa"
+kind = "pressure"
+position_m = [0.5, 0.25, 0.0]
+"#;
+    let path = dir.join("case.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = dir.join("out");
+    let o = run_case(&path, &out, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let roles: Vec<&str> = s["participants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["role"].as_str().unwrap())
+        .collect();
+    assert_eq!(roles, ["fluid"]);
+    assert_eq!(s["timings_s"]["coupling"], 0.0);
+    assert_eq!(Csv::read(&out.join("forces.csv")).rows.len(), 0);
+    let p = Csv::read(&out.join("probes.csv")).numbers("p_floor_pa");
+    assert_eq!(p.len(), 11);
+    assert!((p[10] - 1000.0 * 9.8 * 0.2).abs() < 1e-9);
+}
