@@ -422,6 +422,14 @@ fn probes(case: &Case, p: &mut Problems) {
                     );
                 }
             }
+            ProbeKind::Centroid { member, .. } => {
+                if case.member_index(member).is_none() {
+                    p.add(
+                        format!("{key}.member"),
+                        format!("no [[member]] named `{member}`"),
+                    );
+                }
+            }
             ProbeKind::Pressure { position_m } | ProbeKind::Velocity { position_m, .. } => {
                 if !point_inside(*position_m, case) {
                     p.add(format!("{key}.position_m"), "is outside the tank");

@@ -531,13 +531,20 @@ pub enum ProbeKind {
         /// Component.
         component: Component,
     },
+    /// Structure: centre of mass of a member (all its pieces after fracture), m.
+    Centroid {
+        /// Member name.
+        member: String,
+        /// Component.
+        component: Component,
+    },
 }
 
 impl ProbeKind {
     /// Which participant computes this probe.
     pub fn role(&self) -> crate::Role {
         match self {
-            ProbeKind::Displacement { .. } => crate::Role::Structure,
+            ProbeKind::Displacement { .. } | ProbeKind::Centroid { .. } => crate::Role::Structure,
             _ => crate::Role::Fluid,
         }
     }

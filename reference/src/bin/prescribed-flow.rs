@@ -180,7 +180,7 @@ impl FluidSolver for PrescribedFlow {
                         0.0
                     }
                 }
-                ProbeKind::Displacement { .. } => f64::NAN,
+                ProbeKind::Displacement { .. } | ProbeKind::Centroid { .. } => f64::NAN,
             });
         }
         out.extend(self.reaction_sum);

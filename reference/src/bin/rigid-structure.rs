@@ -3,7 +3,7 @@
 //! Each case member is split into `elements_per_member` equal elements that never move. The
 //! loads it receives are checked (known element, ξ in [−1, 1], finite force), split to the nodes
 //! by paper eqs. (22)–(23), and summed per member; the sums are reported as probes
-//! `<member>_load_{x,y,z}_n`. Displacement probes read 0. It shows the smallest complete
+//! `<member>_load_{x,y,z}_n`. Displacement probes read 0, centroid probes the member's midpoint. It shows the smallest complete
 //! structure participant and verifies the load path of the framework.
 //!
 //! It depends on `protocol` only.
@@ -44,8 +44,9 @@ struct RigidStructure {
     index: HashMap<u64, usize>,
     member_names: Vec<String>,
     member_loads: Vec<[f64; 3]>,
-    /// Names of the case's displacement probes (a rigid member never moves: they read 0).
-    displacement_probes: Vec<String>,
+    /// The case's structure probes with their constant values (a rigid member never moves:
+    /// displacements read 0, a centroid is the member's midpoint).
+    fixed_probes: Vec<(String, f64)>,
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -120,23 +121,30 @@ impl StructureSolver for RigidStructure {
             .enumerate()
             .map(|(i, s)| (s.element_id, i))
             .collect();
-        let displacement_probes = case
+        let fixed_probes = case
             .probes
             .iter()
-            .filter(|p| matches!(p.kind, ProbeKind::Displacement { .. }))
-            .map(|p| p.name.clone())
+            .filter_map(|p| match &p.kind {
+                ProbeKind::Displacement { .. } => Some((p.name.clone(), 0.0)),
+                ProbeKind::Centroid { member, component } => {
+                    let m = &case.members[case.member_index(member)?];
+                    let mid = [0, 1, 2].map(|k| 0.5 * (m.start_m[k] + m.end_m[k]));
+                    Some((p.name.clone(), component.of(mid)))
+                }
+                _ => None,
+            })
             .collect();
         Ok(RigidStructure {
             segments,
             index,
             member_names: case.members.iter().map(|m| m.name.clone()).collect(),
             member_loads: vec![[0.0; 3]; case.members.len()],
-            displacement_probes,
+            fixed_probes,
         })
     }
 
     fn probe_names(&self) -> Vec<String> {
-        let mut names = self.displacement_probes.clone();
+        let mut names: Vec<String> = self.fixed_probes.iter().map(|p| p.0.clone()).collect();
         names.extend(
             self.member_names
                 .iter()
@@ -147,7 +155,7 @@ impl StructureSolver for RigidStructure {
 
     fn probes(&self, out: &mut Vec<f64>) {
         out.clear();
-        out.extend(self.displacement_probes.iter().map(|_| 0.0));
+        out.extend(self.fixed_probes.iter().map(|p| p.1));
         out.extend(self.member_loads.iter().flatten());
     }
 
