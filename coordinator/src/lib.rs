@@ -14,6 +14,7 @@ pub mod launch;
 pub mod output;
 pub mod progress;
 pub mod run;
+pub mod sweep;
 pub mod validate;
 
 use std::path::{Path, PathBuf};
@@ -129,6 +130,18 @@ fn clear_previous(out: &Path) -> Result<(), String> {
         r.map_err(|e| format!("removing {}: {e}", p.display()))?;
     }
     std::fs::create_dir_all(out).map_err(|e| format!("creating {}: {e}", out.display()))
+}
+
+/// A flag that Ctrl-C and SIGTERM set (installed once per process).
+pub fn interrupt_flag() -> Arc<AtomicBool> {
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    if let Err(e) =
+        ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
+    {
+        eprintln!("warning: Ctrl-C will not stop the run cleanly: {e}");
+    }
+    interrupted
 }
 
 /// `coordinator run CASE --out DIR`: returns the process exit code.

@@ -41,6 +41,27 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Run a case once per value of one key, then gather the results into `sweep.csv` and overlay
+    /// plots (e.g. the paper's width study: --vary member.prism.drag_width_m=0.0005,0.001,0.05).
+    Sweep {
+        /// The case file (TOML).
+        case: PathBuf,
+        /// Output folder; each run goes into a numbered subfolder.
+        #[arg(long)]
+        out: PathBuf,
+        /// The swept key and its values: KEY=V1,V2,...
+        #[arg(long, value_name = "KEY=V1,V2,...")]
+        vary: String,
+        /// Override a case key in every run (as for `run`).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Also plot and tabulate forces divided by the swept value (force per unit width).
+        #[arg(long)]
+        per_value: bool,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Check a case without running it.
     Check {
         /// The case file (TOML).
@@ -61,6 +82,21 @@ fn main() -> ExitCode {
             overwrite,
             quiet,
         } => coordinator::run_command(&case, &out, &overrides, overwrite, quiet),
+        Command::Sweep {
+            case,
+            out,
+            vary,
+            overrides,
+            per_value,
+            quiet,
+        } => coordinator::sweep::sweep(&coordinator::sweep::SweepOptions {
+            case: &case,
+            out: &out,
+            vary: &vary,
+            overrides: &overrides,
+            per_value,
+            quiet,
+        }),
         Command::Check { case, overrides } => coordinator::check_command(&case, &overrides),
     };
     ExitCode::from(code)

@@ -553,3 +553,46 @@ position_m = [0.5, 0.25, 0.0]
     assert_eq!(p.len(), 11);
     assert!((p[10] - 1000.0 * 9.8 * 0.2).abs() < 1e-9);
 }
+
+/// `coordinator sweep`: one run per value, one table; with the reference participants the force
+/// per unit width of a member in uniform flow is the same for every width (½ C_D ρ U² h).
+#[test]
+fn sweep_runs_every_value_and_gathers_one_table() {
+    let out = Scratch::new("sweep");
+    let o = coordinator()
+        .arg("sweep")
+        .arg(case("uniform_flow_fixed_member"))
+        .arg("--out")
+        .arg(out.path())
+        .args([
+            "--vary",
+            "member.post.drag_width_m=0.005,0.02,0.05",
+            "--per-value",
+            "--quiet",
+        ])
+        .args(["--set", "run.end_time_s=0.003"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = Csv::read(&out.join("sweep.csv"));
+    assert_eq!(table.rows.len(), 3);
+    let per = table.numbers("peak_fx_per_value");
+    let expect = 0.5 * 2.10 * 1000.0 * 0.2;
+    assert!(
+        per.iter().all(|p| (p - expect).abs() < 1e-9 * expect),
+        "{per:?}"
+    );
+    assert!(out.join("plots/sweep_post_fx_per_value.png").exists());
+    // a bad value is refused before anything runs
+    let bad = Scratch::new("sweep-bad");
+    let o = coordinator()
+        .arg("sweep")
+        .arg(case("uniform_flow_fixed_member"))
+        .arg("--out")
+        .arg(bad.path())
+        .args(["--vary", "member.post.drag_width_m=0.01,-1", "--quiet"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!bad.path().exists());
+}
