@@ -73,52 +73,78 @@ fn open_with_retry<T, E: Debug>(
     }
 }
 
-/// Opens or creates the pub/sub service `cosim/<run>/<channel>` carrying `[T]` slices.
-fn data_service<T: Debug + ZeroCopySend + 'static>(
-    node: &Node<Ipc>,
-    run: &RunId,
-    channel: &str,
-    side: Side,
-) -> Result<PubSubFactory<Ipc, [T], StepHeader>, ProtocolError> {
-    let name = run.service(channel)?;
-    let build = || {
-        node.service_builder(&name)
-            .publish_subscribe::<[T]>()
-            .user_header::<StepHeader>()
-            .max_publishers(1)
-            .max_subscribers(1)
-            .subscriber_max_buffer_size(BUFFER)
-            .subscriber_max_borrowed_samples(1)
-            .history_size(0)
-    };
-    match side {
-        Side::Create => build().create().map_err(|e| setup_err(channel, e)),
-        Side::Open { deadline } => open_with_retry(channel, deadline, || build().open()),
+/// The user header of a pub/sub service: it may carry the slice length for a check.
+pub trait Header: Debug + ZeroCopySend + Copy + Default + 'static {
+    /// The item count the header announces, if it carries one.
+    fn item_count(&self) -> Option<u64>;
+    /// Records the item count (no-op for headers without one).
+    fn set_item_count(&mut self, n: u64);
+}
+
+impl Header for StepHeader {
+    fn item_count(&self) -> Option<u64> {
+        Some(self.n_items)
+    }
+    fn set_item_count(&mut self, n: u64) {
+        self.n_items = n;
     }
 }
 
-/// Opens or creates the pub/sub service for control bytes.
-fn control_service(
+impl Header for () {
+    fn item_count(&self) -> Option<u64> {
+        None
+    }
+    fn set_item_count(&mut self, _n: u64) {}
+}
+
+/// Quality of service of a pub/sub service.
+#[derive(Clone, Copy)]
+enum Qos {
+    /// Data plane: a lock-step run never queues more than a couple of samples.
+    Data,
+    /// Control plane: a few messages may queue (hello and ready at start-up); never drop one.
+    Control,
+}
+
+/// Creates the service (coordinator) or opens it, retrying until the deadline (participant).
+fn establish<F, E1: Debug, E2: Debug>(
+    channel: &str,
+    side: Side,
+    create: impl FnOnce() -> Result<F, E1>,
+    open: impl FnMut() -> Result<F, E2>,
+) -> Result<F, ProtocolError> {
+    match side {
+        Side::Create => create().map_err(|e| setup_err(channel, e)),
+        Side::Open { deadline } => open_with_retry(channel, deadline, open),
+    }
+}
+
+/// Opens or creates the pub/sub service `cosim/<run>/<channel>` carrying `[T]` slices with a
+/// user header `H`.
+fn pubsub_service<T: Debug + ZeroCopySend + 'static, H: Header>(
     node: &Node<Ipc>,
     run: &RunId,
     channel: &str,
     side: Side,
-) -> Result<PubSubFactory<Ipc, [u8], ()>, ProtocolError> {
+    qos: Qos,
+) -> Result<PubSubFactory<Ipc, [T], H>, ProtocolError> {
     let name = run.service(channel)?;
+    let (buffer, overflow) = match qos {
+        Qos::Data => (BUFFER, true),
+        Qos::Control => (16, false),
+    };
     let build = || {
         node.service_builder(&name)
-            .publish_subscribe::<[u8]>()
+            .publish_subscribe::<[T]>()
+            .user_header::<H>()
             .max_publishers(1)
             .max_subscribers(1)
-            .subscriber_max_buffer_size(16)
+            .subscriber_max_buffer_size(buffer)
             .subscriber_max_borrowed_samples(1)
-            .enable_safe_overflow(false)
+            .enable_safe_overflow(overflow)
             .history_size(0)
     };
-    match side {
-        Side::Create => build().create().map_err(|e| setup_err(channel, e)),
-        Side::Open { deadline } => open_with_retry(channel, deadline, || build().open()),
-    }
+    establish(channel, side, || build().create(), || build().open())
 }
 
 /// Opens or creates an event service. Dead and dropped notifiers wake the listener.
@@ -139,21 +165,19 @@ fn event_service(
             .notifier_dropped_event(EventId::new(EVENT_PEER_LEFT))
             .disable_notifier_created_event()
     };
-    match side {
-        Side::Create => build().create().map_err(|e| setup_err(channel, e)),
-        Side::Open { deadline } => open_with_retry(channel, deadline, || build().open()),
-    }
+    establish(channel, side, || build().create(), || build().open())
 }
 
-/// Sending end of a data channel.
-pub struct Outbox<T: Record> {
-    publisher: Publisher<Ipc, [T], StepHeader>,
+/// Sending end of a channel of `[T]` slices with header `H`.
+pub struct Outbox<T: Record, H: Header = StepHeader> {
+    publisher: Publisher<Ipc, [T], H>,
     name: &'static str,
 }
 
 impl<T: Record> Outbox<T> {
-    /// Creates the publisher on `cosim/<run>/<channel>`, sized for `initial_len` items; longer
-    /// slices grow the shared segment (power-of-two steps), e.g. when fracture adds elements.
+    /// Creates the publisher on the data channel `cosim/<run>/<channel>`, sized for
+    /// `initial_len` items; longer slices grow the shared segment (power-of-two steps), e.g. when
+    /// fracture adds elements.
     pub fn new(
         node: &Node<Ipc>,
         run: &RunId,
@@ -161,7 +185,20 @@ impl<T: Record> Outbox<T> {
         side: Side,
         initial_len: usize,
     ) -> Result<Self, ProtocolError> {
-        let service = data_service::<T>(node, run, channel, side)?;
+        Self::with_qos(node, run, channel, side, initial_len, Qos::Data)
+    }
+}
+
+impl<T: Record, H: Header> Outbox<T, H> {
+    fn with_qos(
+        node: &Node<Ipc>,
+        run: &RunId,
+        channel: &'static str,
+        side: Side,
+        initial_len: usize,
+        qos: Qos,
+    ) -> Result<Self, ProtocolError> {
+        let service = pubsub_service::<T, H>(node, run, channel, side, qos)?;
         let publisher = service
             .publisher_builder()
             .initial_max_slice_len(initial_len.max(1))
@@ -175,9 +212,9 @@ impl<T: Record> Outbox<T> {
         })
     }
 
-    /// Publishes `items` with `header` (its `n_items` is set here).
-    pub fn send(&self, mut header: StepHeader, items: &[T]) -> Result<(), ProtocolError> {
-        header.n_items = items.len() as u64;
+    /// Publishes `items` with `header` (its item count is set here).
+    pub fn send(&self, mut header: H, items: &[T]) -> Result<(), ProtocolError> {
+        header.set_item_count(items.len() as u64);
         let mut sample = self
             .publisher
             .loan_slice_uninit(items.len())
@@ -191,21 +228,33 @@ impl<T: Record> Outbox<T> {
     }
 }
 
-/// Receiving end of a data channel.
-pub struct Inbox<T: Record> {
-    subscriber: Subscriber<Ipc, [T], StepHeader>,
+/// Receiving end of a channel of `[T]` slices with header `H`.
+pub struct Inbox<T: Record, H: Header = StepHeader> {
+    subscriber: Subscriber<Ipc, [T], H>,
     name: &'static str,
 }
 
 impl<T: Record> Inbox<T> {
-    /// Creates the subscriber on `cosim/<run>/<channel>`.
+    /// Creates the subscriber on the data channel `cosim/<run>/<channel>`.
     pub fn new(
         node: &Node<Ipc>,
         run: &RunId,
         channel: &'static str,
         side: Side,
     ) -> Result<Self, ProtocolError> {
-        let service = data_service::<T>(node, run, channel, side)?;
+        Self::with_qos(node, run, channel, side, Qos::Data)
+    }
+}
+
+impl<T: Record, H: Header> Inbox<T, H> {
+    fn with_qos(
+        node: &Node<Ipc>,
+        run: &RunId,
+        channel: &'static str,
+        side: Side,
+        qos: Qos,
+    ) -> Result<Self, ProtocolError> {
+        let service = pubsub_service::<T, H>(node, run, channel, side, qos)?;
         let subscriber = service
             .subscriber_builder()
             .create()
@@ -218,8 +267,9 @@ impl<T: Record> Inbox<T> {
 
     /// Takes the oldest queued sample, copying its items into `out` (cleared first).
     ///
-    /// Checks that the header's item count matches the slice; returns `None` if nothing is queued.
-    pub fn receive_into(&self, out: &mut Vec<T>) -> Result<Option<StepHeader>, ProtocolError> {
+    /// Checks that the header's item count (if it has one) matches the slice; returns `None` if
+    /// nothing is queued.
+    pub fn receive_into(&self, out: &mut Vec<T>) -> Result<Option<H>, ProtocolError> {
         let Some(sample) = self
             .subscriber
             .receive()
@@ -229,11 +279,12 @@ impl<T: Record> Inbox<T> {
         };
         let header = *sample.user_header();
         let payload = sample.payload();
-        if header.n_items != payload.len() as u64 {
+        if let Some(n) = header.item_count()
+            && n != payload.len() as u64
+        {
             return Err(ProtocolError::Mismatch(format!(
-                "{}: header says {} items, slice has {}",
+                "{}: header says {n} items, slice has {}",
                 self.name,
-                header.n_items,
                 payload.len()
             )));
         }
@@ -248,10 +299,9 @@ impl<T: Record> Inbox<T> {
     }
 }
 
-/// Sending end of a control channel (bincode messages).
+/// Sending end of a control channel: bincode messages as byte slices.
 pub struct ControlOut<M> {
-    publisher: Publisher<Ipc, [u8], ()>,
-    name: &'static str,
+    bytes: Outbox<u8, ()>,
     _message: PhantomData<fn(M)>,
 }
 
@@ -263,40 +313,22 @@ impl<M: Serialize> ControlOut<M> {
         channel: &'static str,
         side: Side,
     ) -> Result<Self, ProtocolError> {
-        let service = control_service(node, run, channel, side)?;
-        let publisher = service
-            .publisher_builder()
-            .initial_max_slice_len(4096)
-            .allocation_strategy(AllocationStrategy::PowerOfTwo)
-            .max_loaned_samples(1)
-            .create()
-            .map_err(|e| setup_err(channel, e))?;
         Ok(ControlOut {
-            publisher,
-            name: channel,
+            bytes: Outbox::with_qos(node, run, channel, side, 4096, Qos::Control)?,
             _message: PhantomData,
         })
     }
 
     /// Encodes and sends one message.
     pub fn send(&self, message: &M) -> Result<(), ProtocolError> {
-        let bytes = control::encode(message)?;
-        let sample = self
-            .publisher
-            .loan_slice_uninit(bytes.len())
-            .map_err(|e| ProtocolError::Transport(format!("{}: loan: {e:?}", self.name)))?;
-        let _ = sample
-            .write_from_slice(&bytes)
-            .send()
-            .map_err(|e| ProtocolError::Transport(format!("{}: send: {e:?}", self.name)))?;
-        Ok(())
+        self.bytes.send((), &control::encode(message)?)
     }
 }
 
 /// Receiving end of a control channel.
 pub struct ControlIn<M> {
-    subscriber: Subscriber<Ipc, [u8], ()>,
-    name: &'static str,
+    bytes: Inbox<u8, ()>,
+    buffer: std::cell::RefCell<Vec<u8>>,
     _message: PhantomData<fn() -> M>,
 }
 
@@ -308,27 +340,19 @@ impl<M: for<'de> Deserialize<'de>> ControlIn<M> {
         channel: &'static str,
         side: Side,
     ) -> Result<Self, ProtocolError> {
-        let service = control_service(node, run, channel, side)?;
-        let subscriber = service
-            .subscriber_builder()
-            .create()
-            .map_err(|e| setup_err(channel, e))?;
         Ok(ControlIn {
-            subscriber,
-            name: channel,
+            bytes: Inbox::with_qos(node, run, channel, side, Qos::Control)?,
+            buffer: std::cell::RefCell::new(Vec::new()),
             _message: PhantomData,
         })
     }
 
     /// Takes and decodes the oldest queued message, if any.
     pub fn receive(&self) -> Result<Option<M>, ProtocolError> {
-        match self
-            .subscriber
-            .receive()
-            .map_err(|e| ProtocolError::Transport(format!("{}: receive: {e:?}", self.name)))?
-        {
+        let mut buffer = self.buffer.borrow_mut();
+        match self.bytes.receive_into(&mut buffer)? {
             None => Ok(None),
-            Some(sample) => control::decode(sample.payload()).map(Some),
+            Some(()) => control::decode(&buffer).map(Some),
         }
     }
 }

@@ -188,9 +188,8 @@ pub fn alive(pid: u32) -> bool {
     !matches!(state, Some('Z') | Some('X') | None)
 }
 
-/// Files of a run (by its id) still in shared memory or iceoryx2's folders.
-pub fn run_files(run_id: &str) -> Vec<PathBuf> {
-    let prefix = format!("cosim_{run_id}_");
+/// Files whose names start with `prefix` in shared memory or iceoryx2's folders.
+fn files_with_prefix(prefix: &str) -> Vec<PathBuf> {
     let mut found = Vec::new();
     for dir in [
         "/dev/shm",
@@ -200,7 +199,7 @@ pub fn run_files(run_id: &str) -> Vec<PathBuf> {
     ] {
         if let Ok(entries) = std::fs::read_dir(dir) {
             for e in entries.flatten() {
-                if e.file_name().to_string_lossy().starts_with(&prefix) {
+                if e.file_name().to_string_lossy().starts_with(prefix) {
                     found.push(e.path());
                 }
             }
@@ -209,25 +208,29 @@ pub fn run_files(run_id: &str) -> Vec<PathBuf> {
     found
 }
 
+/// Files of a run (by its id) still in shared memory or iceoryx2's folders.
+pub fn run_files(run_id: &str) -> Vec<PathBuf> {
+    files_with_prefix(&format!("cosim_{run_id}_"))
+}
+
 /// Files of any run started by the coordinator with this pid.
 pub fn files_of_coordinator(pid: u32) -> Vec<PathBuf> {
-    let prefix = format!("cosim_{pid}x");
-    let mut found = Vec::new();
-    for dir in [
-        "/dev/shm",
-        "/tmp/iceoryx2",
-        "/tmp/iceoryx2/services",
-        "/tmp/iceoryx2/nodes",
-    ] {
-        if let Ok(entries) = std::fs::read_dir(dir) {
-            for e in entries.flatten() {
-                if e.file_name().to_string_lossy().starts_with(&prefix) {
-                    found.push(e.path());
-                }
-            }
-        }
+    files_with_prefix(&format!("cosim_{pid}x"))
+}
+
+/// Runs `coordinator run CASE --out OUT --quiet [--set …]` to the end.
+pub fn run_case(case_path: &Path, out: &Path, set: &[&str]) -> std::process::Output {
+    let mut cmd = coordinator();
+    let _ = cmd
+        .arg("run")
+        .arg(case_path)
+        .arg("--out")
+        .arg(out)
+        .arg("--quiet");
+    for s in set {
+        let _ = cmd.args(["--set", s]);
     }
-    found
+    cmd.output().expect("coordinator runs")
 }
 
 /// Sends a signal to a process.

@@ -5,8 +5,8 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use integration_tests::{
-    Csv, Scratch, alive, case, children_of, cmdline, coordinator, files_of_coordinator, run_files,
-    signal, summary,
+    Csv, Scratch, alive, case, children_of, cmdline, coordinator, files_of_coordinator, run_case,
+    run_files, signal, summary,
 };
 
 /// Analytic drag ½ C_D(0) ρ U² D h with C_D(0) = 2.10 (default table), ρ = 1000 kg/m³,
@@ -14,24 +14,6 @@ use integration_tests::{
 const DRAG_N: f64 = 0.5 * 2.10 * 1000.0 * 1.0 * 0.05 * 0.2;
 /// Buoyancy ρ g D² h with g = 9.8 m/s².
 const BUOYANCY_N: f64 = 1000.0 * 9.8 * 0.05 * 0.05 * 0.2;
-
-fn run_case(
-    case_path: &std::path::Path,
-    out: &std::path::Path,
-    set: &[&str],
-) -> std::process::Output {
-    let mut cmd = coordinator();
-    let _ = cmd
-        .arg("run")
-        .arg(case_path)
-        .arg("--out")
-        .arg(out)
-        .arg("--quiet");
-    for s in set {
-        let _ = cmd.args(["--set", s]);
-    }
-    cmd.output().expect("coordinator runs")
-}
 
 /// UNIFORM FLOW ON A FIXED SQUARE MEMBER (issue acceptance case (a)).
 ///

@@ -1,7 +1,7 @@
 //! Structure-only cases through the coordinator: the real `structure-proc` participant, no fluid
 //! process.
 
-use integration_tests::{Csv, Scratch, case, coordinator, summary};
+use integration_tests::{Csv, Scratch, case, run_case, summary};
 
 /// CANTILEVER TIP LOAD (cases/cantilever_tip_load): seed-paper timber, 0.05 m square, L = 1 m,
 /// P = 5 N at the tip, smooth ramp over 3 s, held 1 s.
@@ -12,15 +12,7 @@ use integration_tests::{Csv, Scratch, case, coordinator, summary};
 #[test]
 fn cantilever_tip_load_through_the_coordinator() {
     let out = Scratch::new("cantilever");
-    let o = coordinator()
-        .arg("run")
-        .arg(case("cantilever_tip_load"))
-        .arg("--out")
-        .arg(out.path())
-        .arg("--quiet")
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run("cantilever_tip_load", &out, &[]);
     let (e, nu, b, l, p) = (7.93e7_f64, 0.4, 0.05_f64, 1.0_f64, 5.0);
     let i = b.powi(4) / 12.0;
     let g = e / (2.0 * (1.0 + nu));
@@ -54,17 +46,7 @@ fn cantilever_tip_load_through_the_coordinator() {
 }
 
 fn run(name: &str, out: &Scratch, set: &[&str]) {
-    let mut cmd = coordinator();
-    let _ = cmd
-        .arg("run")
-        .arg(case(name))
-        .arg("--out")
-        .arg(out.path())
-        .arg("--quiet");
-    for s in set {
-        let _ = cmd.args(["--set", s]);
-    }
-    let o = cmd.output().unwrap();
+    let o = run_case(&case(name), out.path(), set);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 

@@ -158,6 +158,18 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// Water, gravity and the paper's λ thresholds (eq. 20).
+    fn params(cd: &DragCoefficient, buoyancy: bool) -> ForceParams<'_> {
+        ForceParams {
+            density: 1000.0,
+            gravity: V3::new(0.0, 0.0, -9.8),
+            lambda_surface: 0.5,
+            lambda_inner: 0.9,
+            cd,
+            buoyancy,
+        }
+    }
+
     fn x() -> V3 {
         V3::x()
     }
@@ -196,14 +208,7 @@ mod tests {
     #[test]
     fn ohinata_eq19_uniform_flow_on_vertical_square() {
         let cd = DragCoefficient::default_square();
-        let p = ForceParams {
-            density: 1000.0,
-            gravity: V3::new(0.0, 0.0, -9.8),
-            lambda_surface: 0.5,
-            lambda_inner: 0.9,
-            cd: &cd,
-            buoyancy: true,
-        };
+        let p = params(&cd, true);
         let (d, l, u) = (0.05, 0.01, 1.5);
         let f = sub_member_force(
             &p,
@@ -252,14 +257,7 @@ mod tests {
     #[test]
     fn yawed_member_force_is_normal_and_scales_with_cos_squared() {
         let cd = DragCoefficient::default_square();
-        let p = ForceParams {
-            density: 1000.0,
-            gravity: V3::new(0.0, 0.0, -9.8),
-            lambda_surface: 0.5,
-            lambda_inner: 0.9,
-            cd: &cd,
-            buoyancy: false,
-        };
+        let p = params(&cd, false);
         let theta: f64 = 0.4;
         // axis tilted in the x-z plane by θ from vertical; flow along x
         let t = V3::new(theta.sin(), 0.0, theta.cos());

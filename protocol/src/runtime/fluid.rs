@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use super::serve::{Exit, Incoming, Mode, Session, check_mode, note_shutdown, parse_cli};
+use super::serve::{Exit, Incoming, Session, note_shutdown, run_participant};
 use super::{CheckError, Setup, SolverError, StepReport, Window};
 use crate::case::Case;
 use crate::control::{Done, Ready, Up};
@@ -53,15 +53,7 @@ pub trait FluidSolver: Sized {
 
 /// Runs a fluid participant: call it from `main` and return its exit code.
 pub fn run_fluid<S: FluidSolver>() -> ExitCode {
-    let result = match parse_cli() {
-        Ok(Mode::Check(path)) => check_mode(&path, S::check),
-        Ok(Mode::Join(run)) => match serve::<S>(run) {
-            Ok(()) => return ExitCode::SUCCESS,
-            Err(exit) => exit,
-        },
-        Err(exit) => exit,
-    };
-    result.report(S::NAME)
+    run_participant(S::NAME, S::check, serve::<S>)
 }
 
 fn serve<S: FluidSolver>(run: crate::naming::RunId) -> Result<(), Exit> {

@@ -55,7 +55,7 @@ impl Exit {
         }
     }
 
-    pub(crate) fn report(self, who: &str) -> ExitCode {
+    fn report(self, who: &str) -> ExitCode {
         if !self.message.is_empty() {
             eprintln!("[{who}] {}", self.message);
         }
@@ -71,12 +71,29 @@ pub(crate) const EXIT_INVALID: u8 = 2;
 pub(crate) const EXIT_ORPHANED: u8 = 3;
 
 /// What the command line asked for.
-pub(crate) enum Mode {
+enum Mode {
     Check(PathBuf),
     Join(RunId),
 }
 
-pub(crate) fn parse_cli() -> Result<Mode, Exit> {
+/// The whole life of a participant process: `--check` or joining a run; returns the exit code.
+pub(crate) fn run_participant(
+    name: &str,
+    check: impl FnOnce(&Case, &std::path::Path) -> Vec<CheckError>,
+    serve: impl FnOnce(RunId) -> Result<(), Exit>,
+) -> ExitCode {
+    let result = match parse_cli() {
+        Ok(Mode::Check(path)) => check_mode(&path, check),
+        Ok(Mode::Join(run)) => match serve(run) {
+            Ok(()) => return ExitCode::SUCCESS,
+            Err(exit) => exit,
+        },
+        Err(exit) => exit,
+    };
+    result.report(name)
+}
+
+fn parse_cli() -> Result<Mode, Exit> {
     let cli = Cli::parse();
     match (cli.check, cli.run_id) {
         (Some(path), _) => Ok(Mode::Check(path)),
@@ -91,7 +108,7 @@ pub(crate) fn parse_cli() -> Result<Mode, Exit> {
 }
 
 /// `--check`: parses the case and runs the solver's own checks; one line per problem.
-pub(crate) fn check_mode(
+fn check_mode(
     path: &std::path::Path,
     check: impl FnOnce(&Case, &std::path::Path) -> Vec<CheckError>,
 ) -> Exit {
