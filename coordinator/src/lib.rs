@@ -46,6 +46,10 @@ pub fn prepare(
     if !errors.is_empty() {
         return Err(errors);
     }
+    let errors = check_references(&loaded);
+    if !errors.is_empty() {
+        return Err(errors);
+    }
     let specs = launch::participants(&loaded)?;
     let errors: Vec<CaseError> = specs
         .iter()
@@ -55,6 +59,47 @@ pub fn prepare(
         return Err(errors);
     }
     Ok((loaded, specs))
+}
+
+/// `[[output.reference]]`: the probe must exist (declared, or a resolved body's force column)
+/// and the file must read.
+fn check_references(loaded: &LoadedCase) -> Vec<CaseError> {
+    let case = &loaded.case;
+    let mut known: Vec<String> = case.probes.iter().map(|p| p.name.clone()).collect();
+    for body in case.fluid.iter().flat_map(|f| &f.resolved_bodies) {
+        for c in ["fx", "fy", "fz"] {
+            known.push(format!("{}_{c}_n", body.name));
+            known.push(format!("{}_{c}_pair_n", body.name));
+        }
+    }
+    let file = loaded.path.display().to_string();
+    let mut errors = Vec::new();
+    for (i, r) in case.output.references.iter().enumerate() {
+        let key = format!("output.reference[{i}]");
+        if !known.contains(&r.probe) {
+            errors.push(CaseError {
+                file: file.clone(),
+                key: format!("{key}.probe"),
+                reason: format!("no probe named `{}`", r.probe),
+            });
+        }
+        if !(r.time_scale_s.is_finite() && r.value_scale.is_finite() && r.value_offset.is_finite())
+        {
+            errors.push(CaseError {
+                file: file.clone(),
+                key: key.clone(),
+                reason: "scales and offset must be finite".into(),
+            });
+        }
+        if let Err(reason) = output::reference::load(&loaded.dir, r) {
+            errors.push(CaseError {
+                file: file.clone(),
+                key: format!("{key}.file"),
+                reason,
+            });
+        }
+    }
+    errors
 }
 
 fn print_errors(errors: &[CaseError]) {

@@ -559,6 +559,9 @@ pub struct Output {
     /// Write PNG plots of forces and probes at the end.
     #[serde(default = "defaults::yes")]
     pub plots: bool,
+    /// Reference data (experiments, closed forms) drawn over a probe's plot and compared with it.
+    #[serde(default, rename = "reference")]
+    pub references: Vec<Reference>,
 }
 
 impl Default for Output {
@@ -566,8 +569,32 @@ impl Default for Output {
         Output {
             vtk_interval_s: None,
             plots: true,
+            references: Vec::new(),
         }
     }
+}
+
+/// `[[output.reference]]`: a two-column CSV (lines starting with `#` are comments, then one
+/// header line) compared with a probe. Its columns may be non-dimensional: a reference point
+/// (x, y) is drawn at time `x · time_scale_s` with value `y · value_scale + value_offset`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reference {
+    /// The probe column it belongs to.
+    pub probe: String,
+    /// The CSV file, relative to the case folder.
+    pub file: String,
+    /// Legend label.
+    pub label: String,
+    /// Seconds per unit of the file's first column.
+    #[serde(default = "defaults::one")]
+    pub time_scale_s: f64,
+    /// Probe units per unit of the file's second column.
+    #[serde(default = "defaults::one")]
+    pub value_scale: f64,
+    /// Added after scaling, in probe units.
+    #[serde(default)]
+    pub value_offset: f64,
 }
 
 impl Case {

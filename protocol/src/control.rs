@@ -121,6 +121,8 @@ pub struct Done {
     pub advance_s: f64,
     /// Wall time the solver spent answering samples in this window, s (fluid only).
     pub sample_s: f64,
+    /// Wall time spent after the advance on probes, the snapshot and the segments, s.
+    pub report_s: f64,
     /// Named statistics of the window, e.g. `ppe_iterations`, `ppe_residual`.
     pub stats: Vec<(String, f64)>,
     /// Events of the window.
@@ -225,6 +227,7 @@ mod tests {
                 step: 3,
                 advance_s: 0.5,
                 sample_s: 0.1,
+                report_s: 0.01,
                 stats: vec![("ppe_iterations".into(), 42.0)],
                 events: vec![SolverEvent {
                     kind: "fracture".into(),

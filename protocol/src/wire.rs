@@ -119,7 +119,8 @@ impl PointLoad {
 }
 
 /// A point reaction on the fluid (C → fluid): paper eq. (24) spreads `force_n` over the particles
-/// in the kernel support of `centroid_m`.
+/// in the kernel support of `centroid_m`; if there are none, around `fallback_m` (the sampling
+/// point whose fluid produced the drag), so that the fluid always receives −f_D.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
 #[type_name("cosim::PointReaction/v1")]
@@ -128,6 +129,8 @@ pub struct PointReaction {
     pub centroid_m: [f64; 3],
     /// Force on the fluid (= −f_D of the sub-member), N.
     pub force_n: [f64; 3],
+    /// Where to spread the force if no fluid lies within the kernel support of the centroid, m.
+    pub fallback_m: [f64; 3],
 }
 
 /// Bit in [`ParticleRecord::flags`]: the particle is on the free surface (p = 0).
@@ -228,7 +231,7 @@ mod tests {
         assert_eq!(size_of::<SamplePoint>(), 32);
         assert_eq!(size_of::<Sample>(), 40);
         assert_eq!(size_of::<PointLoad>(), 40);
-        assert_eq!(size_of::<PointReaction>(), 48);
+        assert_eq!(size_of::<PointReaction>(), 72);
         assert_eq!(size_of::<ParticleRecord>(), 80);
         assert_eq!(size_of::<BeamRecord>(), 24 + 96 + 16 + 48);
         assert_eq!(align_of::<ElementSegment>(), 8);

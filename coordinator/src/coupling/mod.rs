@@ -210,7 +210,7 @@ impl CouplingModel {
                 },
             )?;
         }
-        for (tag, sub) in self.subs.iter().enumerate() {
+        for (tag, sub) in self.subs.iter_mut().enumerate() {
             let direction = match self.upstream {
                 Upstream::Fixed => self.upstream_direction,
                 Upstream::LocalFlow => self
@@ -221,6 +221,7 @@ impl CouplingModel {
                     .unwrap_or(self.upstream_direction),
             };
             let p = upstream_point(sub, &direction, self.upstream_distance_widths);
+            sub.upstream = p;
             points.push(SamplePoint {
                 position_m: [p.x, p.y, p.z],
                 tag: tag as u64,
@@ -232,8 +233,9 @@ impl CouplingModel {
     /// Step 5 of the window: forces from the samples (same order as the planned points).
     ///
     /// Writes the structure's point loads (drag + buoyancy at each centroid), the fluid's point
-    /// reactions (−drag at each centroid, paper eq. (24); buoyancy has no reaction because the
-    /// unresolved fluid does not see the member's volume) and adds the per-member totals.
+    /// reactions (−drag at each centroid, paper eq. (24), with the sampling point as the fallback
+    /// where the fluid finds no particle around the centroid; buoyancy has no reaction because
+    /// the unresolved fluid does not see the member's volume) and adds the per-member totals.
     pub fn evaluate(
         &mut self,
         samples: &[Sample],
@@ -261,7 +263,7 @@ impl CouplingModel {
                 sample.velocity_m_s[2],
             );
             if !(v.iter().all(|c| c.is_finite()) && sample.lambda_min.is_finite()) {
-                let p = upstream_point(sub, &self.upstream_direction, 0.0);
+                let p = sub.upstream;
                 return Err(CouplingError::Sample {
                     index: i,
                     position: [p.x, p.y, p.z],
@@ -313,6 +315,7 @@ impl CouplingModel {
                 reactions.push(PointReaction {
                     centroid_m: [sub.centroid.x, sub.centroid.y, sub.centroid.z],
                     force_n: [-drag.x, -drag.y, -drag.z],
+                    fallback_m: [sub.upstream.x, sub.upstream.y, sub.upstream.z],
                 });
             }
         }

@@ -36,6 +36,8 @@ pub struct SubMember {
     pub length: f64,
     /// Whether axial drag acts on it.
     pub axial: bool,
+    /// Its sampling point (set when the window's points are placed), m.
+    pub upstream: V3,
 }
 
 /// A problem with a segment reported by the structure.
@@ -97,6 +99,7 @@ pub fn split_element(
             widths,
             length: sub_length,
             axial,
+            upstream: V3::zeros(),
         });
     }
     Ok(())

@@ -12,6 +12,7 @@
 
 pub mod csv;
 pub mod plots;
+pub mod reference;
 pub mod summary;
 pub mod vtu;
 
@@ -67,6 +68,15 @@ pub struct Outputs {
     probe_history: Vec<Vec<(f64, f64)>>,
     fluid_vtk: SnapshotSeries,
     structure_vtk: SnapshotSeries,
+    /// Reference data of the probes.
+    references: Vec<ProbeReference>,
+}
+
+/// Reference data attached to a probe column.
+struct ProbeReference {
+    probe: usize,
+    label: String,
+    points: Vec<(f64, f64)>,
 }
 
 /// One row of `coupling.csv`.
@@ -141,7 +151,35 @@ impl Outputs {
                 prefix: "structure",
                 entries: Vec::new(),
             },
+            references: Vec::new(),
         })
+    }
+
+    /// Attaches reference data to a probe column (ignored if there is no such column).
+    pub fn add_reference(&mut self, probe: &str, label: &str, points: Vec<(f64, f64)>) {
+        if let Some(k) = self.probe_names.iter().position(|n| n == probe) {
+            self.references.push(ProbeReference {
+                probe: k,
+                label: label.to_string(),
+                points,
+            });
+        }
+    }
+
+    /// How each probe with reference data compares with it.
+    pub fn reference_comparisons(&self) -> Vec<reference::Comparison> {
+        self.references
+            .iter()
+            .map(|r| {
+                let k = r.probe;
+                reference::compare(
+                    &self.probe_names[k],
+                    &r.label,
+                    &self.probe_history[k],
+                    &r.points,
+                )
+            })
+            .collect()
     }
 
     /// Appends the rows of one window to `forces.csv` (one per original member).
@@ -272,16 +310,23 @@ impl Outputs {
             )?;
             written.push(path);
         }
-        for (name, history) in self.probe_names.iter().zip(&self.probe_history) {
+        for (k, (name, history)) in self.probe_names.iter().zip(&self.probe_history).enumerate() {
             if history.is_empty() {
                 continue;
             }
             let path = self.dir.join("plots").join(format!("probe_{name}.png"));
-            let series = [plots::Series {
+            let mut series = vec![plots::Series {
                 label: name.clone(),
                 points: history,
                 markers: false,
             }];
+            for r in self.references.iter().filter(|r| r.probe == k) {
+                series.push(plots::Series {
+                    label: r.label.clone(),
+                    points: &r.points,
+                    markers: true,
+                });
+            }
             plots::line_plot(&path, name, "time (s)", name, &series)?;
             written.push(path);
         }

@@ -8,14 +8,17 @@ use serde::Serialize;
 /// Wall-time split of the run, s.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Timings {
-    /// Fluid solver time (advance + sampling), as the fluid reported it.
+    /// Fluid solver time (advance, sampling, and probes/snapshots after the advance), as the
+    /// fluid reported it.
     pub fluid: f64,
-    /// Structure solver time, as the structure reported it.
+    /// Structure solver time (advance, and probes/snapshots/segments), as the structure
+    /// reported it.
     pub structure: f64,
     /// The coupling model in the coordinator (sub-members, drag, buoyancy, loads).
     pub coupling: f64,
     /// Messaging and waiting beyond the solvers' critical path: each window's wall time minus
-    /// coupling, output and the slower of the two solvers (which run at the same time).
+    /// coupling, output, the fluid's sampling and the slower of the two solvers' advances
+    /// (which run at the same time).
     pub exchange: f64,
     /// Writing CSV, VTU and plots.
     pub output: f64,
@@ -153,6 +156,8 @@ pub struct Summary {
     pub case: serde_json::Value,
     /// Where C_D(α) came from.
     pub drag_coefficient: String,
+    /// Probes compared with reference data (`[[output.reference]]`).
+    pub references: Vec<super::reference::Comparison>,
     /// Warnings collected during the run.
     pub warnings: Vec<String>,
 }

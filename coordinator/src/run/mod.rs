@@ -87,6 +87,7 @@ pub(crate) struct Ledger {
     pub momentum: Momentum,
     pub warnings: Vec<String>,
     pub failure: Option<FailureRecord>,
+    pub references: Vec<crate::output::reference::Comparison>,
 }
 
 /// Runs a validated case with its resolved participants.
@@ -103,6 +104,7 @@ pub fn run(loaded: &LoadedCase, specs: &[ParticipantSpec], options: &RunOptions)
         momentum: Momentum::default(),
         warnings: Vec::new(),
         failure: None,
+        references: Vec::new(),
     };
     let mut participants: Vec<ParticipantRecord> = Vec::new();
     let mut drag_source = String::new();
@@ -169,6 +171,7 @@ pub fn run(loaded: &LoadedCase, specs: &[ParticipantSpec], options: &RunOptions)
         overrides: loaded.overrides.clone(),
         case: case_to_json(&loaded.merged),
         drag_coefficient: drag_source,
+        references: ledger.references.clone(),
         warnings: ledger.warnings.clone(),
     };
     let mut message = message;

@@ -88,6 +88,12 @@ pub(super) fn step_all(
     let member_names: Vec<String> = case.members.iter().map(|m| m.name.clone()).collect();
     let mut out = Outputs::create(&options.out_dir, member_names, started.probe_names)
         .map_err(Stop::coordinator)?;
+    for r in &case.output.references {
+        // checked before the run started (`prepare`)
+        if let Ok(points) = crate::output::reference::load(&loaded.dir, r) {
+            out.add_reference(&r.probe, &r.label, points);
+        }
+    }
     out.probe_row(0.0, &started.initial_probes)
         .and_then(|()| out.flush())
         .map_err(Stop::coordinator)?;
@@ -241,12 +247,12 @@ pub(super) fn step_all(
             let done = fleet.wait("its step report", &[role], remaining(), |f| {
                 Ok(take_done(f, role, n))
             })?;
-            advance[slot] = done.advance_s;
+            advance[slot] = done.advance_s + done.report_s;
             let (key, time) = match role {
                 Role::Fluid => ("fluid", &mut ledger.timings.fluid),
                 Role::Structure => ("structure", &mut ledger.timings.structure),
             };
-            *time += done.advance_s + done.sample_s;
+            *time += done.advance_s + done.sample_s + done.report_s;
             if role == Role::Fluid {
                 fluid_sample_s = done.sample_s;
             }
@@ -287,7 +293,8 @@ pub(super) fn step_all(
         let output_s = o0.elapsed().as_secs_f64();
         ledger.timings.output += output_s;
         // exchange: what the window cost beyond the coupling model, the outputs and the
-        // solvers' critical path (sampling, then the slower of the two advances)
+        // solvers' critical path (sampling, then the slower of the two advances with their
+        // reports)
         let window_s = window_start.elapsed().as_secs_f64();
         let critical = fluid_sample_s + advance[0].max(advance[1]);
         ledger.timings.exchange += (window_s - coupling_w - output_s - critical).max(0.0);
@@ -298,6 +305,7 @@ pub(super) fn step_all(
     let _ = ledger
         .counts
         .insert("sub_members_max".into(), max_subs as u64);
+    ledger.references = out.reference_comparisons();
     if case.output.plots {
         let t = Instant::now();
         out.plots().map_err(Stop::coordinator)?;

@@ -148,6 +148,7 @@ fn serve<S: FluidSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
                     .advance(&window, &reactions)
                     .map_err(|e| conn.fail(Some(step), &e))?;
                 let advance_s = started.elapsed().as_secs_f64();
+                let reporting = Instant::now();
                 step += 1;
                 solver.probes(&mut probes);
                 let to_wire = |e: crate::ProtocolError| {
@@ -170,6 +171,7 @@ fn serve<S: FluidSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
                     step: step - 1,
                     advance_s,
                     sample_s,
+                    report_s: reporting.elapsed().as_secs_f64(),
                     stats: report.stats,
                     events: report.events,
                 }))?;

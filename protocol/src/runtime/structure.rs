@@ -114,6 +114,7 @@ fn serve<S: StructureSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
             .advance(&window, &loads)
             .map_err(|e| conn.fail(Some(step), &e))?;
         let advance_s = started.elapsed().as_secs_f64();
+        let reporting = Instant::now();
         step += 1;
         solver.probes(&mut probes);
         let epoch = solver.segments(&mut segments);
@@ -138,6 +139,7 @@ fn serve<S: StructureSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
             step: step - 1,
             advance_s,
             sample_s: 0.0,
+            report_s: reporting.elapsed().as_secs_f64(),
             stats: report.stats,
             events: report.events,
         }))?;

@@ -1,0 +1,678 @@
+//! The solver object: construction from a [`FluidSetup`] and the projection step
+//! (paper eqs. 3–5; step order of fluid-isph.md §2.7).
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::error::{FluidError, invalid};
+use crate::free_surface::marrone2010::{self, FreeSurfaceCounts, MarroneParams};
+use crate::kernel::Kernel;
+use crate::linalg3::{Sym3, norm2};
+use crate::neighbours::CellList;
+use crate::neighbours::grid::Grid;
+use crate::neighbours::lists::NeighbourLists;
+use crate::operators::OpContext;
+use crate::operators::collision;
+#[cfg(test)]
+use crate::operators::corrector::pressure_gradient;
+use crate::operators::corrector::{self, CorrectorInput};
+use crate::operators::density_moment;
+use crate::operators::predictor::{self, PredictorInput};
+use crate::params::{IsphParams, PreconditionerKind};
+use crate::particles::{ParticleKind, ParticleView, Particles};
+use crate::ppe::assemble::{AssemblyInput, PpeSystem};
+use crate::ppe::guard::BlobGuard;
+use crate::ppe::solve::{PpeOperator, PpeSolver};
+use crate::probes::ProbeWork;
+use crate::setup::FluidSetup;
+use crate::stats::{PhaseTimes, StepStats};
+use crate::walls::Walls;
+
+/// Per-body force of the last step (fluid-isph.md §6.3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyForce {
+    /// Body name.
+    pub name: String,
+    /// Primary estimator F_PMS = −Σ_{i∈S} V ⟨∇p⟩_i (consistent with the fluid update), N.
+    /// Channels `<name>_fx_n`, `<name>_fy_n`, `<name>_fz_n`.
+    pub primary_n: [f64; 3],
+    /// Antisymmetric pair estimator F_pair = −Σ_{i∈S} Σ_{j∈fluid} V² (p_i + p_j) ∇W_ij, N.
+    /// Channels `<name>_fx_pair_n`, `<name>_fy_pair_n`, `<name>_fz_pair_n`.
+    pub secondary_n: [f64; 3],
+}
+
+impl BodyForce {
+    /// The six probe channels (name, value) of this body.
+    pub fn channels(&self) -> [(String, f64); 6] {
+        let n = &self.name;
+        [
+            (format!("{n}_fx_n"), self.primary_n[0]),
+            (format!("{n}_fy_n"), self.primary_n[1]),
+            (format!("{n}_fz_n"), self.primary_n[2]),
+            (format!("{n}_fx_pair_n"), self.secondary_n[0]),
+            (format!("{n}_fy_pair_n"), self.secondary_n[1]),
+            (format!("{n}_fz_pair_n"), self.secondary_n[2]),
+        ]
+    }
+}
+
+#[derive(Debug, Default)]
+struct Workspace {
+    moment: Vec<Sym3>,
+    vstar: Vec<[f64; 3]>,
+    dirichlet: Vec<bool>,
+    ppe: PpeSystem,
+    solver: PpeSolver,
+    guard: BlobGuard,
+    pms: Vec<[f64; 3]>,
+    pair: Vec<[f64; 3]>,
+    vscratch: Vec<[f64; 3]>,
+}
+
+/// Room beyond an open tank face, in tank extents, before a particle counts as having left the
+/// domain. The run-up jet of a dam break on the far wall of the paper's tank rises to about twice
+/// the tank height (measured: particles at z = 1.0 m above the 0.5 m tank at t = 0.42–0.49 s,
+/// d = 10 mm, with and without the resolved prism), so one extent stopped those runs; two let
+/// such a splash fall back. The cell grid covers the same room (memory of empty cells only).
+const SPLASH_ROOM: f64 = 2.0;
+
+/// The ISPH fluid.
+#[derive(Debug)]
+pub struct Fluid {
+    pub(crate) d: f64,
+    pub(crate) rho0: f64,
+    nu: f64,
+    pub(crate) gravity: [f64; 3],
+    params: IsphParams,
+    pub(crate) kernel: Kernel,
+    pub(crate) volume: f64,
+    mass: f64,
+    lattice_sum: f64,
+    pub(crate) re: f64,
+    pub(crate) grid: Grid,
+    pub(crate) walls: Walls,
+    pub(crate) cells: CellList,
+    nb: NeighbourLists,
+    pub(crate) parts: Particles,
+    ws: Workspace,
+    body_names: Vec<String>,
+    body_forces: Vec<BodyForce>,
+    time: f64,
+    step: u64,
+    pub(crate) tank_min: [f64; 3],
+    pub(crate) tank_max: [f64; 3],
+    tank_closed: [bool; 6],
+    initial_volume: f64,
+    pub(crate) probe_work: std::sync::Mutex<ProbeWork>,
+}
+
+impl Fluid {
+    /// Builds the particles, walls and neighbour structures; validates every value and the
+    /// nominal time step against the body-force and viscous limits (fluid-isph.md §2.6).
+    pub fn new(setup: FluidSetup) -> Result<Fluid, FluidError> {
+        setup.validate()?;
+        let prm = setup.params.clone();
+        let d = setup.particle_diameter_m;
+        let re = prm.influence_radius_over_d * d;
+        let kernel = Kernel::new(prm.kernel, re, prm.laplacian_eta2_over_h2);
+        let volume = d * d * d;
+        let rho0 = setup.density_kg_m3;
+        let t = &setup.tank;
+        // Grid: the tank plus r_e; an open face gets room for splashes of SPLASH_ROOM tank
+        // extents beyond it (a particle beyond that is an error: it left the domain).
+        let closed = t.faces.as_array();
+        let mut gmin = [0.0; 3];
+        let mut gmax = [0.0; 3];
+        for k in 0..3 {
+            let ext = t.max_m[k] - t.min_m[k];
+            let room = SPLASH_ROOM * ext;
+            gmin[k] = t.min_m[k] - re - if closed[2 * k] { 0.0 } else { room };
+            gmax[k] = t.max_m[k] + re + if closed[2 * k + 1] { 0.0 } else { room };
+        }
+        let grid = Grid::new(gmin, gmax, re);
+        let walls = Walls::new(&setup, &grid);
+        let generated = setup.generate_particles()?;
+        let n = generated.len();
+        let mut parts = Particles {
+            x: generated.iter().map(|p| p.x).collect(),
+            v: generated.iter().map(|p| p.v).collect(),
+            p: vec![0.0; n],
+            lambda: vec![0.0; n],
+            free_surface: vec![false; n],
+            id: (0..n as u64).collect(),
+            kind: generated
+                .iter()
+                .map(|p| match p.body {
+                    None => ParticleKind::Fluid,
+                    Some(b) => ParticleKind::Solid(b),
+                })
+                .collect(),
+            body_force: vec![[0.0; 3]; n],
+            rho_hat: vec![rho0; n],
+            near: vec![Default::default(); n],
+        };
+        let mut cells = CellList::default();
+        cells.rebuild(&grid, &mut parts);
+        let ctx_lattice = OpContext {
+            kernel: &kernel,
+            walls: &walls,
+            volume,
+            rho0,
+        };
+        let lattice_sum = density_moment::lattice_shepard_sum(&ctx_lattice, d);
+        let body_names: Vec<String> = setup
+            .resolved_bodies
+            .iter()
+            .map(|b| b.name.clone())
+            .collect();
+        let mut fluid = Fluid {
+            d,
+            rho0,
+            nu: setup.kinematic_viscosity_m2_s,
+            gravity: setup.gravity_m_s2,
+            params: prm,
+            kernel,
+            volume,
+            mass: rho0 * volume,
+            lattice_sum,
+            re,
+            grid,
+            walls,
+            cells,
+            nb: NeighbourLists::default(),
+            parts,
+            ws: Workspace::default(),
+            body_forces: body_names
+                .iter()
+                .map(|name| BodyForce {
+                    name: name.clone(),
+                    primary_n: [0.0; 3],
+                    secondary_n: [0.0; 3],
+                })
+                .collect(),
+            body_names,
+            time: 0.0,
+            step: 0,
+            tank_min: t.min_m,
+            tank_max: t.max_m,
+            tank_closed: closed,
+            initial_volume: 0.0,
+            probe_work: Default::default(),
+        };
+        fluid.check_dt(setup.dt_s, 0)?;
+        fluid.update_near_planes();
+        fluid.initial_volume = fluid.n_fluid() as f64 * volume;
+        Ok(fluid)
+    }
+
+    fn n_fluid(&self) -> usize {
+        self.parts
+            .kind
+            .iter()
+            .filter(|k| **k == ParticleKind::Fluid)
+            .count()
+    }
+
+    fn update_near_planes(&mut self) {
+        let walls = &self.walls;
+        let cells = &self.cells;
+        let x = &self.parts.x;
+        self.parts
+            .near
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, nr)| *nr = walls.near_planes(cells.cell(i), x[i]));
+    }
+
+    /// Largest fluid speed, m/s.
+    fn max_speed(&self) -> f64 {
+        self.parts
+            .v
+            .par_iter()
+            .zip(self.parts.kind.par_iter())
+            .filter(|(_, k)| **k == ParticleKind::Fluid)
+            .map(|(v, _)| norm2(*v))
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
+    }
+
+    /// Stability limits of fluid-isph.md §2.6 with h the kernel's smoothing length:
+    /// body force dt ≤ 0.25 √(h/|g|), viscous dt ≤ 0.125 h²/ν, CFL max|v| dt/d ≤ `max_cfl`.
+    fn check_dt(&self, dt: f64, step: u64) -> Result<(), FluidError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(invalid("dt_s", dt, "must be finite and > 0"));
+        }
+        let h = self.kernel.h();
+        let g = norm2(self.gravity).sqrt();
+        if g > 0.0 {
+            let lim = 0.25 * (h / g).sqrt();
+            if dt > lim {
+                return Err(FluidError::UnstableTimeStep {
+                    step,
+                    limit: "gravity",
+                    dt_s: dt,
+                    max_dt_s: lim,
+                });
+            }
+        }
+        if self.params.viscous && self.nu > 0.0 {
+            let lim = 0.125 * h * h / self.nu;
+            if dt > lim {
+                return Err(FluidError::UnstableTimeStep {
+                    step,
+                    limit: "viscous",
+                    dt_s: dt,
+                    max_dt_s: lim,
+                });
+            }
+        }
+        let vmax = self.max_speed();
+        if vmax > 0.0 {
+            let lim = self.params.max_cfl * self.d / vmax;
+            if dt > lim {
+                return Err(FluidError::UnstableTimeStep {
+                    step,
+                    limit: "cfl",
+                    dt_s: dt,
+                    max_dt_s: lim,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Advances one step t_n → t_n+1 (paper eqs. 3–5). Point reactions set since the last
+    /// step act in its predictor and are then cleared.
+    pub fn step(&mut self, dt: f64) -> Result<StepStats, FluidError> {
+        let step = self.step + 1;
+        self.check_dt(dt, step)?;
+        let mut times = PhaseTimes::default();
+        let n = self.parts.len();
+        let prm = self.params.clone();
+        let ws = &mut self.ws;
+        ws.moment.resize(n, [0.0; 6]);
+        ws.vstar.resize(n, [0.0; 3]);
+        ws.dirichlet.resize(n, false);
+        ws.pms.resize(n, [0.0; 3]);
+        ws.pair.resize(n, [0.0; 3]);
+
+        let t0 = Instant::now();
+        self.nb.build(
+            &self.grid,
+            &self.cells,
+            &self.parts,
+            &self.walls,
+            self.re,
+            self.gravity,
+        );
+        times.neighbours_s += t0.elapsed().as_secs_f64();
+
+        let ctx = OpContext {
+            kernel: &self.kernel,
+            walls: &self.walls,
+            volume: self.volume,
+            rho0: self.rho0,
+        };
+        let t0 = Instant::now();
+        density_moment::compute(
+            &ctx,
+            &self.nb,
+            &mut self.parts,
+            &mut ws.moment,
+            self.lattice_sum,
+        );
+        times.density_s += t0.elapsed().as_secs_f64();
+
+        let t0 = Instant::now();
+        let mp = MarroneParams {
+            lambda_splash: prm.lambda_splash,
+            lambda_inner: prm.lambda_inner,
+            scan_h: prm.scan_length_over_d * self.d,
+            volume: self.volume,
+            normal: prm.surface_normal,
+            scan_eigen_direction: prm.scan_eigen_direction,
+        };
+        let fs = marrone2010::detect(&mp, &self.kernel, &self.nb, &mut self.parts, &ws.moment);
+        {
+            let parts = &self.parts;
+            ws.dirichlet
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, dr)| *dr = parts.free_surface[i]);
+        }
+        let pinned = ws
+            .guard
+            .pin_unanchored(&self.nb, &mut ws.dirichlet, &self.parts.x);
+        times.free_surface_s += t0.elapsed().as_secs_f64();
+
+        let t0 = Instant::now();
+        let pin = PredictorInput {
+            dt,
+            gravity: self.gravity,
+            viscosity: (prm.viscous && self.nu > 0.0).then_some(self.nu),
+            mass: self.mass,
+        };
+        predictor::predict(&ctx, &pin, &self.nb, &self.parts, &mut ws.vstar);
+        times.rest_s += t0.elapsed().as_secs_f64();
+
+        let t0 = Instant::now();
+        let ain = AssemblyInput {
+            dt,
+            alpha: prm.density_relaxation_for(dt),
+            gdt: [
+                dt * self.gravity[0],
+                dt * self.gravity[1],
+                dt * self.gravity[2],
+            ],
+            relax_min_lambda: prm.density_relaxation_min_lambda,
+        };
+        ws.ppe
+            .assemble(&ctx, &ain, &self.nb, &self.parts, &ws.vstar, &ws.dirichlet);
+        times.ppe_assembly_s += t0.elapsed().as_secs_f64();
+
+        let t0 = Instant::now();
+        {
+            let dirichlet = &ws.dirichlet;
+            self.parts.p.par_iter_mut().enumerate().for_each(|(i, p)| {
+                if dirichlet[i] {
+                    *p = 0.0;
+                }
+            });
+        }
+        let op = PpeOperator::new(&self.nb.row_ptr, &self.nb.col, &ws.ppe.val);
+        if prm.preconditioner == PreconditionerKind::Multigrid {
+            ws.solver.multigrid.setup(
+                &op,
+                &ws.ppe.diag,
+                self.cells.cell_ids(),
+                &self.cells.cell_start,
+                self.grid.dims,
+                &ws.dirichlet,
+                prm.multigrid_smoother_damping,
+                prm.multigrid_smoothing_sweeps,
+                prm.multigrid_cycle,
+            );
+        }
+        let report = ws.solver.solve(
+            op,
+            &ws.ppe.diag,
+            &ws.ppe.rhs,
+            &mut self.parts.p,
+            prm.preconditioner,
+            prm.ppe_tolerance,
+            prm.ppe_max_iterations,
+            step,
+        )?;
+        times.ppe_solve_s += t0.elapsed().as_secs_f64();
+
+        let t0 = Instant::now();
+        if prm.clamp_negative_pressure {
+            self.parts.p.par_iter_mut().for_each(|p| *p = p.max(0.0));
+        }
+        if let Some(i) = self.parts.p.iter().position(|p| !p.is_finite()) {
+            return Err(FluidError::NonFinite {
+                step,
+                quantity: "pressure",
+                particle_id: self.parts.id[i],
+            });
+        }
+        let cin = CorrectorInput {
+            dt,
+            corrected_gradient: prm.corrected_gradient,
+            lambda_splash: prm.corrected_gradient_min_lambda,
+            min_reference: prm.gradient_min_reference,
+        };
+        corrector::correct(
+            &ctx,
+            &cin,
+            &self.nb,
+            &mut self.parts,
+            &ws.moment,
+            &ws.vstar,
+            &mut ws.pms,
+            &mut ws.pair,
+        );
+        let collisions = if prm.collision_distance_over_d > 0.0 {
+            collision::collide(
+                &self.nb,
+                &mut self.parts,
+                prm.collision_distance_over_d * self.d,
+                prm.collision_restitution,
+                &mut ws.vscratch,
+            )
+        } else {
+            0
+        };
+        for (b, bf) in self.body_forces.iter_mut().enumerate() {
+            let mut fp = [0.0; 3];
+            let mut fq = [0.0; 3];
+            for i in 0..n {
+                if self.parts.kind[i] == ParticleKind::Solid(b as u16) {
+                    for k in 0..3 {
+                        fp[k] += ws.pms[i][k];
+                        fq[k] += ws.pair[i][k];
+                    }
+                }
+            }
+            bf.primary_n = fp;
+            bf.secondary_n = fq;
+        }
+        // Position update (symplectic: new velocity) and the wall safety net.
+        let walls = &self.walls;
+        let corrections: usize = self
+            .parts
+            .x
+            .par_iter_mut()
+            .zip(self.parts.v.par_iter_mut())
+            .zip(self.parts.kind.par_iter())
+            .map(|((x, v), k)| {
+                if *k != ParticleKind::Fluid {
+                    return 0;
+                }
+                for c in 0..3 {
+                    x[c] += dt * v[c];
+                }
+                walls.enforce_min_distance(x, v) as usize
+            })
+            .sum();
+        self.parts
+            .body_force
+            .par_iter_mut()
+            .for_each(|f| *f = [0.0; 3]);
+        for i in 0..n {
+            let (x, v) = (self.parts.x[i], self.parts.v[i]);
+            if !(x.iter().chain(v.iter()).all(|c| c.is_finite())) {
+                return Err(FluidError::NonFinite {
+                    step,
+                    quantity: "velocity or position",
+                    particle_id: self.parts.id[i],
+                });
+            }
+            if !self.in_domain(x) {
+                return Err(FluidError::ParticleLeftDomain {
+                    step,
+                    particle_id: self.parts.id[i],
+                    position_m: x,
+                });
+            }
+        }
+        times.rest_s += t0.elapsed().as_secs_f64();
+
+        let t0 = Instant::now();
+        self.cells.rebuild(&self.grid, &mut self.parts);
+        self.update_near_planes();
+        times.neighbours_s += t0.elapsed().as_secs_f64();
+
+        self.time += dt;
+        self.step = step;
+        let vmax = self.max_speed();
+        Ok(StepStats {
+            step,
+            time_s: self.time,
+            dt_s: dt,
+            ppe_iterations: report.iterations,
+            ppe_relative_residual: report.relative_residual,
+            n_unknowns: self.ws.dirichlet.iter().filter(|d| !**d).count(),
+            n_free_surface: fs.free_surface,
+            n_surface_candidates: fs.candidates,
+            n_pinned_blobs: pinned,
+            n_wall_corrections: corrections,
+            n_collisions: collisions,
+            max_speed_m_s: vmax,
+            cfl: vmax * dt / self.d,
+            timings: times,
+        })
+    }
+
+    /// Inside the tank, or beyond an open face by less than one tank extent.
+    /// Inside the tank (a closed face allows d of slack), or within the splash room beyond an
+    /// open face ([`SPLASH_ROOM`]).
+    fn in_domain(&self, x: [f64; 3]) -> bool {
+        (0..3).all(|k| {
+            let room = SPLASH_ROOM * (self.tank_max[k] - self.tank_min[k]);
+            let lo = self.tank_min[k]
+                - if self.tank_closed[2 * k] {
+                    self.d
+                } else {
+                    room
+                };
+            let hi = self.tank_max[k]
+                + if self.tank_closed[2 * k + 1] {
+                    self.d
+                } else {
+                    room
+                };
+            x[k] >= lo && x[k] <= hi
+        })
+    }
+
+    /// Recomputes, on the current positions, the neighbour lists, ρ̂, the moment matrices,
+    /// λ_min and the free-surface flags (the first part of a step, without advancing). Useful
+    /// before the first step, whose diagnostics are otherwise not yet available.
+    pub fn update_diagnostics(&mut self) -> FreeSurfaceCounts {
+        let n = self.parts.len();
+        self.ws.moment.resize(n, [0.0; 6]);
+        self.nb.build(
+            &self.grid,
+            &self.cells,
+            &self.parts,
+            &self.walls,
+            self.re,
+            self.gravity,
+        );
+        let ctx = OpContext {
+            kernel: &self.kernel,
+            walls: &self.walls,
+            volume: self.volume,
+            rho0: self.rho0,
+        };
+        density_moment::compute(
+            &ctx,
+            &self.nb,
+            &mut self.parts,
+            &mut self.ws.moment,
+            self.lattice_sum,
+        );
+        let mp = MarroneParams {
+            lambda_splash: self.params.lambda_splash,
+            lambda_inner: self.params.lambda_inner,
+            scan_h: self.params.scan_length_over_d * self.d,
+            volume: self.volume,
+            normal: self.params.surface_normal,
+            scan_eigen_direction: self.params.scan_eigen_direction,
+        };
+        marrone2010::detect(
+            &mp,
+            &self.kernel,
+            &self.nb,
+            &mut self.parts,
+            &self.ws.moment,
+        )
+    }
+
+    /// Simulated time, s.
+    pub fn time_s(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps completed.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Particle diameter d, m.
+    pub fn particle_diameter_m(&self) -> f64 {
+        self.d
+    }
+
+    /// Influence radius r_e, m.
+    pub fn influence_radius_m(&self) -> f64 {
+        self.re
+    }
+
+    /// The numerical parameters in use.
+    pub fn params(&self) -> &IsphParams {
+        &self.params
+    }
+
+    /// Read-only views of the particle arrays (cell-sorted order; `id` is stable).
+    pub fn particles(&self) -> ParticleView<'_> {
+        ParticleView {
+            positions_m: &self.parts.x,
+            velocities_m_s: &self.parts.v,
+            pressure_pa: &self.parts.p,
+            lambda_min: &self.parts.lambda,
+            free_surface: &self.parts.free_surface,
+            id: &self.parts.id,
+            kind: &self.parts.kind,
+            density_kg_m3: &self.parts.rho_hat,
+        }
+    }
+
+    /// Number of fluid particles.
+    pub fn n_fluid_particles(&self) -> usize {
+        self.n_fluid()
+    }
+
+    /// Forces on the resolved bodies from the last step (zero before the first step).
+    pub fn resolved_body_forces(&self) -> Vec<BodyForce> {
+        self.body_forces.clone()
+    }
+
+    /// Names of the resolved bodies, in setup order.
+    pub fn resolved_body_names(&self) -> &[String] {
+        &self.body_names
+    }
+
+    /// Water volume from the summation density: Σ m/ρ̂_i over interior fluid particles plus
+    /// V = d³ per free-surface particle (whose truncated kernel sum does not measure
+    /// compression), m³. Initially N d³.
+    pub fn volume_m3(&self) -> f64 {
+        let p = &self.parts;
+        (0..p.len())
+            .into_par_iter()
+            .filter(|&i| p.kind[i] == ParticleKind::Fluid)
+            .map(|i| {
+                if p.free_surface[i] || self.step == 0 {
+                    self.volume
+                } else {
+                    self.mass / p.rho_hat[i]
+                }
+            })
+            .sum()
+    }
+
+    /// Initial volume N_fluid d³, m³.
+    pub fn initial_volume_m3(&self) -> f64 {
+        self.initial_volume
+    }
+}
+
+#[cfg(test)]
+#[path = "tests/lattice.rs"]
+mod lattice_tests;
+
+#[cfg(test)]
+#[path = "tests/walls.rs"]
+mod wall_tests;

@@ -1,0 +1,233 @@
+//! Two-stage free-surface detection of Marrone, Colagrossi, Le Touzé & Graziani 2010
+//! (J. Comput. Phys. 229:3652), as written in the paper's eqs. (10)–(13):
+//! stage 1 classifies by λ_min of the moment matrix (eq. 11), stage 2 scans the "umbrella"
+//! region in the outward normal direction n = −∇λ/|∇λ| (eqs. 12–13) for candidates.
+//! Walls take part through their images; resolved-body (solid) particles are never on the
+//! free surface (fluid-isph.md §3.5, §6.2).
+
+use rayon::prelude::*;
+
+use crate::kernel::Kernel;
+use crate::linalg3::{Sym3, dot, eigenvector, inverse, mul, norm2};
+use crate::neighbours::lists::NeighbourLists;
+use crate::particles::{ParticleKind, Particles};
+
+/// Thresholds and scan size.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct MarroneParams {
+    /// λ ≤ this → free surface (splash / isolated). Paper: 0.2.
+    pub lambda_splash: f64,
+    /// λ > this → interior. Paper: 0.9.
+    pub lambda_inner: f64,
+    /// Scan length h (umbrella size).
+    pub scan_h: f64,
+    /// Particle volume.
+    pub volume: f64,
+    /// Normal used by the scan.
+    pub normal: SurfaceNormal,
+    /// Also scan along the λ_min eigen-direction of m_i.
+    pub scan_eigen_direction: bool,
+}
+
+/// Counts of one detection.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FreeSurfaceCounts {
+    /// Particles flagged free surface.
+    pub free_surface: usize,
+    /// Particles that needed the stage-2 scan.
+    pub candidates: usize,
+}
+
+/// Which outward normal the stage-2 scan uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SurfaceNormal {
+    /// The seed's eqs. (12)–(13): n = −∇λ/|∇λ| with the renormalised gradient of λ_min.
+    LambdaGradient,
+    /// Marrone et al. 2010's own normal: n = −m⁻¹ Σ V ∇W_ij / |·| (the renormalised gradient
+    /// of the unit field; fluid-isph.md §3.2). Robust in thin sheets, where λ is nearly uniform
+    /// and ∇λ carries no direction.
+    #[default]
+    KernelGradient,
+}
+
+/// Marrone's normal: −m⁻¹ Σ_j V ∇W_ij (images included), normalised; `None` if it vanishes.
+pub(crate) fn kernel_normal(
+    i: usize,
+    k: &Kernel,
+    nb: &NeighbourLists,
+    parts: &Particles,
+    m: &Sym3,
+    volume: f64,
+) -> Option<[f64; 3]> {
+    let xi = parts.x[i];
+    let mut g = [0.0; 3];
+    let mut acc = |rel: [f64; 3]| {
+        let r = norm2(rel).sqrt();
+        if r > 0.0 {
+            let f = volume * k.grad_factor(r);
+            g[0] += f * rel[0];
+            g[1] += f * rel[1];
+            g[2] += f * rel[2];
+        }
+    };
+    for &j in &nb.col[nb.row(i)] {
+        let xj = parts.x[j as usize];
+        acc([xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]]);
+    }
+    for e in &nb.img[nb.img_row(i)] {
+        acc(e.rel);
+    }
+    finish_normal(g, m, k)
+}
+
+fn finish_normal(g: [f64; 3], m: &Sym3, k: &Kernel) -> Option<[f64; 3]> {
+    let scale = norm2(g).sqrt();
+    let tiny = 1e-9 / k.h();
+    if scale.is_nan() || scale <= tiny {
+        return None;
+    }
+    let corrected = inverse(m, 1e-6).map(|mi| mul(&mi, g));
+    let gg = match corrected {
+        Some(c) if norm2(c).sqrt() > tiny => c,
+        _ => g,
+    };
+    let n = norm2(gg).sqrt();
+    Some([-gg[0] / n, -gg[1] / n, -gg[2] / n])
+}
+
+/// Outward normal of eqs. (12)–(13): n = −m⁻¹ Σ V (λ_j − λ_i) ∇W_ij / |·|, images with
+/// λ_j' = λ_j. Falls back to the uncorrected gradient when m is near-singular; `None` when the
+/// gradient vanishes (fluid-isph.md §3.2).
+pub(crate) fn normal(
+    i: usize,
+    k: &Kernel,
+    nb: &NeighbourLists,
+    parts: &Particles,
+    m: &Sym3,
+    volume: f64,
+) -> Option<[f64; 3]> {
+    let xi = parts.x[i];
+    let li = parts.lambda[i];
+    let mut g = [0.0; 3];
+    let mut acc = |rel: [f64; 3], dl: f64| {
+        let r = norm2(rel).sqrt();
+        if r > 0.0 {
+            let f = volume * dl * k.grad_factor(r);
+            g[0] += f * rel[0];
+            g[1] += f * rel[1];
+            g[2] += f * rel[2];
+        }
+    };
+    for &j in &nb.col[nb.row(i)] {
+        let xj = parts.x[j as usize];
+        acc(
+            [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]],
+            parts.lambda[j as usize] - li,
+        );
+    }
+    for e in &nb.img[nb.img_row(i)] {
+        let j = nb.col[e.slot as usize] as usize;
+        acc(e.rel, parts.lambda[j] - li);
+    }
+    finish_normal(g, m, k)
+}
+
+/// Stage-2 scan (fluid-isph.md §3.3, 3D cone form): i is interior if any neighbour (or image)
+/// lies in the umbrella: |x_j − x_i| ≥ √2 h and |x_j − T| < h with T = x_i + h n, or
+/// |x_j − x_i| < √2 h and angle(n, x_j − x_i) < π/4.
+pub(crate) fn scan_is_surface(
+    i: usize,
+    n: [f64; 3],
+    h: f64,
+    nb: &NeighbourLists,
+    parts: &Particles,
+) -> bool {
+    let xi = parts.x[i];
+    let two_h2 = 2.0 * h * h;
+    let h2 = h * h;
+    let hit = |y: [f64; 3]| {
+        let r2 = norm2(y);
+        if r2 == 0.0 {
+            return false;
+        }
+        if r2 >= two_h2 {
+            let t = [y[0] - h * n[0], y[1] - h * n[1], y[2] - h * n[2]];
+            norm2(t) < h2
+        } else {
+            let c = dot(n, y);
+            c > 0.0 && c * c > 0.5 * r2
+        }
+    };
+    for &j in &nb.col[nb.row(i)] {
+        let xj = parts.x[j as usize];
+        if hit([xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]]) {
+            return false;
+        }
+    }
+    for e in &nb.img[nb.img_row(i)] {
+        if hit([-e.rel[0], -e.rel[1], -e.rel[2]]) {
+            return false;
+        }
+    }
+    true
+}
+
+/// Runs both stages and writes `parts.free_surface`.
+pub(crate) fn detect(
+    prm: &MarroneParams,
+    k: &Kernel,
+    nb: &NeighbourLists,
+    parts: &mut Particles,
+    moment: &[Sym3],
+) -> FreeSurfaceCounts {
+    let mut fs = std::mem::take(&mut parts.free_surface);
+    let (nfs, ncand) = fs
+        .par_iter_mut()
+        .enumerate()
+        .map(|(i, flag)| {
+            if parts.kind[i] != ParticleKind::Fluid {
+                *flag = false;
+                return (0usize, 0usize);
+            }
+            let l = parts.lambda[i];
+            if l <= prm.lambda_splash {
+                *flag = true;
+                return (1, 0);
+            }
+            if l > prm.lambda_inner {
+                *flag = false;
+                return (0, 0);
+            }
+            let n = match prm.normal {
+                SurfaceNormal::LambdaGradient => normal(i, k, nb, parts, &moment[i], prm.volume),
+                SurfaceNormal::KernelGradient => {
+                    kernel_normal(i, k, nb, parts, &moment[i], prm.volume)
+                }
+            };
+            let mut surface = match n {
+                Some(n) => scan_is_surface(i, n, prm.scan_h, nb, parts),
+                None => l < 0.5,
+            };
+            if !surface && prm.scan_eigen_direction {
+                // Second umbrella along the least-covered direction of m_i (the eigenvector of
+                // λ_min), oriented like the normal: next to an edge of the free surface the
+                // normal tilts toward the edge and its umbrella catches the edge particles, while
+                // the eigen-direction still points out of the face.
+                if let (Some(nn), Some(mut e)) = (n, eigenvector(&moment[i], l)) {
+                    if dot(e, nn) < 0.0 {
+                        e = [-e[0], -e[1], -e[2]];
+                    }
+                    surface = scan_is_surface(i, e, prm.scan_h, nb, parts);
+                }
+            }
+            *flag = surface;
+            (surface as usize, 1)
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    parts.free_surface = std::mem::take(&mut fs);
+    FreeSurfaceCounts {
+        free_surface: nfs,
+        candidates: ncand,
+    }
+}

@@ -1,0 +1,3 @@
+//! Free-surface detection.
+
+pub(crate) mod marrone2010;

@@ -1,0 +1,51 @@
+use super::*;
+
+fn kernels() -> [Kernel; 3] {
+    [
+        Kernel::new(KernelKind::CubicSpline, 2.4, 0.01),
+        Kernel::new(KernelKind::QuinticSpline, 2.4, 0.01),
+        Kernel::new(KernelKind::WendlandC2, 2.4, 0.01),
+    ]
+}
+
+/// Closed form: a normalised 3D kernel integrates to 1 over its support,
+/// ∫ 4π r² W(r) dr = 1. Midpoint rule with 20 000 cells: error O(1e-9).
+#[test]
+fn kernel_normalisation_integral_is_one() {
+    for k in kernels() {
+        let n = 20_000;
+        let dr = k.support() / n as f64;
+        let s: f64 = (0..n)
+            .map(|i| {
+                let r = (i as f64 + 0.5) * dr;
+                4.0 * PI * r * r * k.w(r) * dr
+            })
+            .sum();
+        assert!((s - 1.0).abs() < 1e-6, "{:?}: {s}", k.kind);
+        assert_eq!(k.w(k.support()), 0.0);
+        assert_eq!(k.dw(k.support() * 1.0001), 0.0);
+    }
+}
+
+/// dW/dr against a central finite difference (step 1e-6: truncation ~1e-12, rounding ~1e-10).
+#[test]
+fn kernel_derivative_matches_finite_difference() {
+    for k in kernels() {
+        for i in 1..240 {
+            let r = i as f64 * 0.01;
+            let e = 1e-6;
+            let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
+            assert!(
+                (fd - k.dw(r)).abs() < 1e-7,
+                "{:?} r={r}: {fd} vs {}",
+                k.kind,
+                k.dw(r)
+            );
+            assert!(k.dw(r) <= 0.0);
+        }
+        // The r → 0 limit of W'/r is continuous.
+        let a = k.grad_factor(1e-6);
+        let b = k.grad_factor(0.0);
+        assert!((a - b).abs() < 1e-5 * b.abs(), "{:?}: {a} vs {b}", k.kind);
+    }
+}

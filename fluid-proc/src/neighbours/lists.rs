@@ -1,0 +1,204 @@
+//! CSR neighbour lists (self included) and wall-image lists, built in parallel.
+
+use rayon::prelude::*;
+
+use super::CellList;
+use super::grid::Grid;
+use crate::linalg3::{dot, norm2, sub};
+use crate::particles::Particles;
+use crate::walls::Walls;
+
+/// Rows per parallel block.
+const BLOCK: usize = 512;
+
+/// One wall image of neighbour `col[slot]` seen from the row's particle.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ImageEntry {
+    /// Global index into `NeighbourLists::col` of the real neighbour j whose image this is.
+    pub slot: u32,
+    /// Reflection mask over the row particle's `NearPlanes`.
+    pub mask: u8,
+    /// x_i − x_j' (image position relative to the row particle, reversed), m.
+    pub rel: [f64; 3],
+    /// g · (x_j' − x_j), m²/s²: the hydrostatic image pressure is p_j + ρ0 · gshift
+    /// (fluid-isph.md §4.3 item 3).
+    pub gshift: f64,
+}
+
+#[derive(Debug, Default)]
+struct BlockBuf {
+    col: Vec<u32>,
+    img: Vec<ImageEntry>,
+    counts: Vec<u32>,
+    img_counts: Vec<u32>,
+    self_local: Vec<u32>,
+}
+
+/// Neighbour and image lists of the current step.
+#[derive(Debug, Default)]
+pub(crate) struct NeighbourLists {
+    /// Row pointers (n + 1).
+    pub row_ptr: Vec<u32>,
+    /// Neighbour indices, self included, within r_e and not blocked by a thin wall.
+    pub col: Vec<u32>,
+    /// Position of i itself in its row (global index into `col`).
+    pub self_slot: Vec<u32>,
+    /// Image row pointers (n + 1).
+    pub img_ptr: Vec<u32>,
+    /// Image entries.
+    pub img: Vec<ImageEntry>,
+    blocks: Vec<BlockBuf>,
+}
+
+/// Raw pointer that may cross threads; every use writes disjoint ranges.
+#[derive(Clone, Copy)]
+struct SyncPtr<T>(*mut T);
+unsafe impl<T> Send for SyncPtr<T> {}
+unsafe impl<T> Sync for SyncPtr<T> {}
+impl<T> SyncPtr<T> {
+    /// # Safety
+    /// The caller guarantees `start..start+len` is in bounds and written by no one else.
+    unsafe fn slice<'a>(self, start: usize, len: usize) -> &'a mut [T] {
+        unsafe { std::slice::from_raw_parts_mut(self.0.add(start), len) }
+    }
+}
+
+impl NeighbourLists {
+    /// Range of row i in `col`.
+    #[inline(always)]
+    pub fn row(&self, i: usize) -> std::ops::Range<usize> {
+        self.row_ptr[i] as usize..self.row_ptr[i + 1] as usize
+    }
+
+    /// Range of row i in `img`.
+    #[inline(always)]
+    pub fn img_row(&self, i: usize) -> std::ops::Range<usize> {
+        self.img_ptr[i] as usize..self.img_ptr[i + 1] as usize
+    }
+
+    /// Rebuilds the lists for the current positions (cells must be up to date).
+    pub fn build(
+        &mut self,
+        grid: &Grid,
+        cells: &CellList,
+        parts: &Particles,
+        walls: &Walls,
+        re: f64,
+        gravity: [f64; 3],
+    ) {
+        let n = parts.len();
+        let nb = n.div_ceil(BLOCK);
+        self.blocks.resize_with(nb, BlockBuf::default);
+        let re2 = re * re;
+        let x = &parts.x;
+        let near = &parts.near;
+        self.blocks.par_iter_mut().enumerate().for_each(|(b, buf)| {
+            let (i0, i1) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+            buf.col.clear();
+            buf.img.clear();
+            buf.counts.clear();
+            buf.img_counts.clear();
+            buf.self_local.clear();
+            for i in i0..i1 {
+                let xi = x[i];
+                let cell = cells.cell(i);
+                let check_block = walls.cell_has_blockers(cell);
+                let start = buf.col.len();
+                let mut self_local = u32::MAX;
+                cells.for_each_run(grid, grid.coords(xi), |a, bnd| {
+                    for (j, xj) in x[a..bnd].iter().enumerate() {
+                        let j = a + j;
+                        if norm2(sub(xi, *xj)) < re2 {
+                            if j == i {
+                                self_local = (buf.col.len() - start) as u32;
+                            } else if check_block && walls.blocked(cell, xi, *xj) {
+                                continue;
+                            }
+                            buf.col.push(j as u32);
+                        }
+                    }
+                });
+                buf.counts.push((buf.col.len() - start) as u32);
+                buf.self_local.push(self_local);
+                let img_start = buf.img.len();
+                let ni = &near[i];
+                if !ni.is_empty() {
+                    for k in start..buf.col.len() {
+                        let j = buf.col[k] as usize;
+                        let xj = x[j];
+                        walls.for_each_image(xi, ni, xj, &near[j], |mask, rel, img| {
+                            buf.img.push(ImageEntry {
+                                slot: (k - start) as u32,
+                                mask,
+                                rel,
+                                gshift: dot(gravity, sub(img, xj)),
+                            });
+                        });
+                    }
+                }
+                buf.img_counts.push((buf.img.len() - img_start) as u32);
+            }
+        });
+        // Prefix sums.
+        self.row_ptr.resize(n + 1, 0);
+        self.img_ptr.resize(n + 1, 0);
+        self.row_ptr[0] = 0;
+        self.img_ptr[0] = 0;
+        let mut i = 0;
+        for buf in &self.blocks[..nb] {
+            for (c, ic) in buf.counts.iter().zip(&buf.img_counts) {
+                self.row_ptr[i + 1] = self.row_ptr[i] + c;
+                self.img_ptr[i + 1] = self.img_ptr[i] + ic;
+                i += 1;
+            }
+        }
+        let nnz = self.row_ptr[n] as usize;
+        let nimg = self.img_ptr[n] as usize;
+        self.col.resize(nnz, 0);
+        self.img.resize(
+            nimg,
+            ImageEntry {
+                slot: 0,
+                mask: 0,
+                rel: [0.0; 3],
+                gshift: 0.0,
+            },
+        );
+        self.self_slot.resize(n, 0);
+        let col_ptr = SyncPtr(self.col.as_mut_ptr());
+        let img_ptr = SyncPtr(self.img.as_mut_ptr());
+        let self_ptr = SyncPtr(self.self_slot.as_mut_ptr());
+        let row_ptr = &self.row_ptr;
+        let img_rows = &self.img_ptr;
+        self.blocks[..nb]
+            .par_iter()
+            .enumerate()
+            .for_each(|(b, buf)| {
+                let i0 = b * BLOCK;
+                let rows = buf.counts.len();
+                let c0 = row_ptr[i0] as usize;
+                let g0 = img_rows[i0] as usize;
+                // SAFETY: block b owns rows i0..i0+rows, whose col/img/self ranges are disjoint
+                // from every other block's (prefix sums above).
+                let (cdst, idst, sdst) = unsafe {
+                    (
+                        col_ptr.slice(c0, buf.col.len()),
+                        img_ptr.slice(g0, buf.img.len()),
+                        self_ptr.slice(i0, rows),
+                    )
+                };
+                cdst.copy_from_slice(&buf.col);
+                let mut e = 0;
+                for r in 0..rows {
+                    let base = row_ptr[i0 + r];
+                    sdst[r] = base + buf.self_local[r];
+                    for _ in 0..buf.img_counts[r] {
+                        let mut en = buf.img[e];
+                        en.slot += base;
+                        idst[e] = en;
+                        e += 1;
+                    }
+                }
+            });
+    }
+}

@@ -1,0 +1,86 @@
+//! Cell-list neighbour search: particles are sorted by cell (counting sort) so that each cell
+//! is a contiguous index range, and CSR neighbour lists (self included) with their wall images
+//! are built in parallel into per-block buffers that are reused from step to step.
+
+pub(crate) mod grid;
+pub(crate) mod lists;
+
+use rayon::prelude::*;
+
+use crate::particles::{Particles, ReorderScratch};
+use grid::Grid;
+
+/// Cell-sorted index: particles of cell c are `cell_start[c]..cell_start[c+1]`.
+#[derive(Debug, Default)]
+pub(crate) struct CellList {
+    pub cell_start: Vec<u32>,
+    cell_of: Vec<u32>,
+    next: Vec<u32>,
+    perm: Vec<u32>,
+    scratch: ReorderScratch,
+}
+
+impl CellList {
+    /// Sorts the particles by cell (reordering every array) and rebuilds `cell_start`.
+    pub fn rebuild(&mut self, grid: &Grid, parts: &mut Particles) {
+        let n = parts.len();
+        self.cell_of.resize(n, 0);
+        self.cell_of
+            .par_iter_mut()
+            .zip(parts.x.par_iter())
+            .for_each(|(c, x)| *c = grid.cell_of(*x) as u32);
+        let nc = grid.n_cells();
+        self.cell_start.clear();
+        self.cell_start.resize(nc + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..nc {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        // Stable counting sort: keeps the previous order inside a cell.
+        self.perm.resize(n, 0);
+        self.next.clear();
+        self.next.extend_from_slice(&self.cell_start[..nc]);
+        for (i, c) in self.cell_of.iter().enumerate() {
+            let k = &mut self.next[*c as usize];
+            self.perm[*k as usize] = i as u32;
+            *k += 1;
+        }
+        let identity = self.perm.iter().enumerate().all(|(k, &p)| k as u32 == p);
+        if !identity {
+            parts.permute(&self.perm, &mut self.scratch);
+        }
+        // Cell ids in the new order.
+        for c in 0..nc {
+            let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+            self.cell_of[a..b].fill(c as u32);
+        }
+    }
+
+    /// Cell of every particle (valid after `rebuild`).
+    pub fn cell_ids(&self) -> &[u32] {
+        &self.cell_of
+    }
+
+    /// Cell of particle `i` (valid after `rebuild`).
+    #[inline(always)]
+    pub fn cell(&self, i: usize) -> usize {
+        self.cell_of[i] as usize
+    }
+
+    /// Visits the particle index ranges of the 27 cells around `c` (9 contiguous runs along x).
+    #[inline(always)]
+    pub fn for_each_run(&self, grid: &Grid, c: [usize; 3], mut f: impl FnMut(usize, usize)) {
+        let [(x0, x1), (y0, y1), (z0, z1)] = grid.block(c);
+        for z in z0..=z1 {
+            for y in y0..=y1 {
+                let a = self.cell_start[grid.index([x0, y, z])] as usize;
+                let b = self.cell_start[grid.index([x1, y, z]) + 1] as usize;
+                if a < b {
+                    f(a, b);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,77 @@
+//! Particle collision model of MPS practice (Lee, Park, Kim, Jeong & Koshizuka 2011; the
+//! polymps settings quoted in fluid-isph.md §4.3 item 8: distance 0.85 d, restitution 0.2).
+//! Not in the seed paper: a numerical safeguard. Pairs closer than the collision distance that
+//! approach each other exchange normal momentum with restitution e,
+//! Δv_i = (1 + e)/2 ((v_j − v_i)·n) n, n = (x_j − x_i)/r (equal masses; solids act as fixed,
+//! infinitely heavy partners). Each particle sums its pair impulses from the same old
+//! velocities, so momentum is conserved pair by pair.
+
+use rayon::prelude::*;
+
+use crate::linalg3::{dot, norm2, sub};
+use crate::neighbours::lists::NeighbourLists;
+use crate::particles::{ParticleKind, Particles};
+
+/// Applies the collision impulses to `parts.v` (using `scratch` for the old velocities).
+/// Returns the number of colliding pairs seen from fluid particles.
+pub(crate) fn collide(
+    nb: &NeighbourLists,
+    parts: &mut Particles,
+    distance: f64,
+    restitution: f64,
+    scratch: &mut Vec<[f64; 3]>,
+) -> usize {
+    scratch.clear();
+    scratch.extend_from_slice(&parts.v);
+    let old = &scratch[..];
+    let x = &parts.x;
+    let kind = &parts.kind;
+    let d2 = distance * distance;
+    parts
+        .v
+        .par_iter_mut()
+        .enumerate()
+        .map(|(i, vi)| {
+            if kind[i] != ParticleKind::Fluid {
+                return 0;
+            }
+            let mut count = 0;
+            let mut dv = [0.0; 3];
+            for &j in &nb.col[nb.row(i)] {
+                let j = j as usize;
+                if j == i {
+                    continue;
+                }
+                let rel = sub(x[j], x[i]);
+                let r2 = norm2(rel);
+                if r2 >= d2 || r2 == 0.0 {
+                    continue;
+                }
+                let r = r2.sqrt();
+                let n = [rel[0] / r, rel[1] / r, rel[2] / r];
+                let vj = if kind[j] == ParticleKind::Fluid {
+                    old[j]
+                } else {
+                    [0.0; 3]
+                };
+                let vn = dot(sub(vj, old[i]), n);
+                if vn < 0.0 {
+                    let share = if kind[j] == ParticleKind::Fluid {
+                        0.5
+                    } else {
+                        1.0
+                    };
+                    let c = (1.0 + restitution) * share * vn;
+                    dv[0] += c * n[0];
+                    dv[1] += c * n[1];
+                    dv[2] += c * n[2];
+                    count += 1;
+                }
+            }
+            vi[0] += dv[0];
+            vi[1] += dv[1];
+            vi[2] += dv[2];
+            count
+        })
+        .sum()
+}

@@ -1,0 +1,7 @@
+//! Pressure Poisson equation (paper eq. 5): assembly on the neighbour pattern, the singular-blob
+//! guard, and the preconditioned conjugate-gradient solve with faer.
+
+pub(crate) mod assemble;
+pub(crate) mod guard;
+pub(crate) mod multigrid;
+pub(crate) mod solve;

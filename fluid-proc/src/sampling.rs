@@ -1,0 +1,125 @@
+//! Coupling services on the current state (fluid-isph.md §5): corrected-kernel (Shepard)
+//! interpolation of velocity and pressure at arbitrary points, and λ_min of the moment matrix
+//! centred on the point itself, m(x) = Σ_j V (x_j − x) ⊗ ∇_x W(x − x_j) (no self term), with
+//! the wall images of the neighbours included so both are correct next to walls.
+
+use rayon::prelude::*;
+
+use crate::fluid::Fluid;
+use crate::linalg3::{Sym3, add_outer, min_eigenvalue, norm2, sub};
+
+/// Result of sampling one point.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PointSample {
+    /// Shepard-interpolated velocity Σ V v_j W / Σ V W (images with slip-ratio velocities), m/s.
+    pub velocity_m_s: [f64; 3],
+    /// λ_min of the point-centred moment matrix (0 outside every particle's support).
+    pub lambda_min: f64,
+    /// Real particles within r_e of the point.
+    pub n_neighbours: usize,
+}
+
+impl Fluid {
+    /// Visits the real particles (not blocked by thin walls) and their wall images within r_e
+    /// of `x`: `f(j, rel, image_mask)` with rel = x − x_j (or x − x_j' for an image).
+    fn for_each_support(&self, x: [f64; 3], mut f: impl FnMut(usize, [f64; 3], Option<u8>)) {
+        let re2 = self.re * self.re;
+        let cell = self.grid.cell_of(x);
+        let check_block = self.walls.cell_has_blockers(cell);
+        let near = self.walls.near_planes(cell, x);
+        let xs = &self.parts.x;
+        self.cells
+            .for_each_run(&self.grid, self.grid.coords(x), |a, b| {
+                for j in a..b {
+                    let rel = sub(x, xs[j]);
+                    if norm2(rel) >= re2 || (check_block && self.walls.blocked(cell, x, xs[j])) {
+                        continue;
+                    }
+                    f(j, rel, None);
+                    if !near.is_empty() {
+                        self.walls.for_each_image(
+                            x,
+                            &near,
+                            xs[j],
+                            &self.parts.near[j],
+                            |m, r, _| f(j, r, Some(m)),
+                        );
+                    }
+                }
+            });
+    }
+
+    fn sample_one(&self, x: [f64; 3]) -> PointSample {
+        let k = &self.kernel;
+        let vol = self.volume;
+        let cell = self.grid.cell_of(x);
+        let near = self.walls.near_planes(cell, x);
+        let mut s = 0.0;
+        let mut sv = [0.0; 3];
+        let mut m: Sym3 = [0.0; 6];
+        let mut count = 0;
+        self.for_each_support(x, |j, rel, mask| {
+            let r = norm2(rel).sqrt();
+            let w = vol * k.w(r);
+            let v = match mask {
+                None => {
+                    count += 1;
+                    self.parts.v[j]
+                }
+                Some(mk) => self.walls.transform_velocity(&near, mk, self.parts.v[j]),
+            };
+            s += w;
+            for c in 0..3 {
+                sv[c] += w * v[c];
+            }
+            if r > 0.0 {
+                // (x_j − x) ⊗ ∇_x W(x − x_j) = −g(r) rel ⊗ rel.
+                add_outer(&mut m, rel, -vol * k.grad_factor(r));
+            }
+        });
+        if count == 0 || s <= 0.0 {
+            return PointSample::default();
+        }
+        PointSample {
+            velocity_m_s: [sv[0] / s, sv[1] / s, sv[2] / s],
+            lambda_min: min_eigenvalue(&m),
+            n_neighbours: count,
+        }
+    }
+
+    /// §5: samples velocity and λ_min at `points` on the current state into `out`
+    /// (same length; extra entries of `out` are left alone). Points outside every particle's
+    /// support get v = 0, λ = 0.
+    pub fn sample(&self, points: &[[f64; 3]], out: &mut [PointSample]) {
+        out.par_iter_mut()
+            .zip(points.par_iter())
+            .for_each(|(o, p)| *o = self.sample_one(*p));
+    }
+
+    /// Shepard-interpolated pressure at `point` (images carry the hydrostatic image pressure
+    /// p_j + ρ0 g·(x_j' − x_j)), Pa; 0 outside the fluid.
+    pub fn pressure_at(&self, point: [f64; 3]) -> f64 {
+        let k = &self.kernel;
+        let mut s = 0.0;
+        let mut sp = 0.0;
+        self.for_each_support(point, |j, rel, mask| {
+            let w = k.w(norm2(rel).sqrt());
+            let p = match mask {
+                None => self.parts.p[j],
+                Some(_) => {
+                    // x_j' = point − rel.
+                    let img = sub(point, rel);
+                    let shift = sub(img, self.parts.x[j]);
+                    self.parts.p[j]
+                        + self.rho0
+                            * (self.gravity[0] * shift[0]
+                                + self.gravity[1] * shift[1]
+                                + self.gravity[2] * shift[2])
+                }
+            };
+            s += w;
+            sp += w * p;
+        });
+        if s > 0.0 { sp / s } else { 0.0 }
+    }
+}

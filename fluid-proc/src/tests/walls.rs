@@ -1,0 +1,209 @@
+//! Wall-image tests (fluid-isph.md §4.3): on a resting lattice the images reproduce Harada's
+//! wall-weight table, so wall-adjacent particles see interior ρ̂ and λ; corners via image
+//! products; obstacles; thin-wall blocking.
+
+use super::*;
+use crate::params::KernelKind;
+use crate::setup::{BoxFaces, BoxObstacle, BoxWalls, WaterBlock};
+
+fn tank(kernel: KernelKind, faces: BoxFaces, obstacles: Vec<BoxObstacle>) -> Fluid {
+    let setup = FluidSetup {
+        particle_diameter_m: 1.0,
+        dt_s: 1e-3,
+        density_kg_m3: 1000.0,
+        kinematic_viscosity_m2_s: 0.0,
+        gravity_m_s2: [0.0, 0.0, -9.8],
+        tank: BoxWalls {
+            min_m: [0.0; 3],
+            max_m: [12.0, 12.0, 14.0],
+            faces,
+        },
+        obstacles,
+        polygons: vec![],
+        water: vec![WaterBlock {
+            min_m: [0.0; 3],
+            max_m: [12.0, 12.0, 10.0],
+            initial_velocity_m_s: [0.0; 3],
+        }],
+        resolved_bodies: vec![],
+        params: IsphParams {
+            kernel,
+            ..Default::default()
+        },
+    };
+    let mut f = Fluid::new(setup).unwrap();
+    f.update_diagnostics();
+    f
+}
+
+fn find(f: &Fluid, x: [f64; 3]) -> usize {
+    f.parts
+        .x
+        .iter()
+        .position(|p| norm2(crate::linalg3::sub(*p, x)) < 1e-12)
+        .unwrap()
+}
+
+fn wall_share(f: &Fluid, i: usize) -> f64 {
+    f.nb.img[f.nb.img_row(i)]
+        .iter()
+        .map(|e| f.volume * f.kernel.w(norm2(e.rel).sqrt()))
+        .sum()
+}
+
+/// fluid-isph.md §4.3 table (cubic spline, virtual lattice behind a flat wall): wall share of
+/// Σ V W = 0.2088 at d_w = 0.5 d, 0.0022 at 1.5 d; with it the total is the interior 1.0008 and
+/// λ the interior 0.9817 (tolerance 1e-4, the note's digits).
+#[test]
+fn cubic_spline_floor_images_reproduce_wall_weight_table_fluid_isph_4_3() {
+    let floor_only = BoxFaces {
+        x_min: false,
+        x_max: false,
+        y_min: false,
+        y_max: false,
+        z_min: true,
+        z_max: false,
+    };
+    let f = tank(KernelKind::CubicSpline, floor_only, vec![]);
+    let a = find(&f, [6.5, 6.5, 0.5]);
+    let b = find(&f, [6.5, 6.5, 1.5]);
+    assert!(
+        (wall_share(&f, a) - 0.2088).abs() < 1e-4,
+        "{}",
+        wall_share(&f, a)
+    );
+    assert!(
+        (wall_share(&f, b) - 0.0022).abs() < 1e-4,
+        "{}",
+        wall_share(&f, b)
+    );
+    for i in [a, b] {
+        assert!((f.parts.rho_hat[i] - 1000.0).abs() < 1e-9);
+        assert!((f.parts.lambda[i] - 0.9817).abs() < 1e-4);
+        assert!(!f.parts.free_surface[i]);
+    }
+}
+
+/// Corners: a particle in the corner of three walls (single, double and triple images) sees
+/// the interior density and λ exactly; no wall-adjacent particle is flagged free surface, the
+/// top layer is (all of it).
+#[test]
+fn tank_corner_images_give_interior_values_and_no_wall_flags() {
+    let f = tank(KernelKind::WendlandC2, BoxFaces::default(), vec![]);
+    let corner = find(&f, [0.5, 0.5, 0.5]);
+    let centre = find(&f, [6.5, 6.5, 5.5]);
+    assert!((f.parts.rho_hat[corner] - 1000.0).abs() < 1e-9);
+    assert!((f.parts.lambda[corner] - f.parts.lambda[centre]).abs() < 1e-9);
+    for i in 0..f.parts.len() {
+        let top = f.parts.x[i][2] > 9.0;
+        assert_eq!(
+            f.parts.free_surface[i], top,
+            "particle at {:?}",
+            f.parts.x[i]
+        );
+    }
+}
+
+/// Box obstacle on the lattice inside the water: particles next to its faces see interior ρ̂
+/// and λ (images across the faces fill it), and are never flagged free surface.
+#[test]
+fn obstacle_faces_fill_the_kernel_support() {
+    // Faces far (> r_e) from the obstacle's convex edges, where the image method is exact.
+    let obs = BoxObstacle {
+        min_m: [3.0, 2.0, 0.0],
+        max_m: [10.0, 10.0, 5.0],
+    };
+    let f = tank(KernelKind::WendlandC2, BoxFaces::default(), vec![obs]);
+    let centre = find(&f, [0.5, 0.5, 5.5]);
+    let side = find(&f, [2.5, 6.5, 2.5]);
+    let above = find(&f, [6.5, 6.5, 5.5]);
+    for i in [side, above] {
+        assert!(
+            (f.parts.rho_hat[i] - 1000.0).abs() < 1e-9,
+            "{:?}",
+            f.parts.x[i]
+        );
+        assert!(
+            (f.parts.lambda[i] - f.parts.lambda[centre]).abs() < 1e-9,
+            "{:?}: {} vs {}",
+            f.parts.x[i],
+            f.parts.lambda[i],
+            f.parts.lambda[centre]
+        );
+        assert!(!f.parts.free_surface[i]);
+    }
+    // No particle was created inside the obstacle.
+    assert!(f.parts.x.iter().all(|x| !(x[0] > 3.0
+        && x[0] < 10.0
+        && x[1] > 2.0
+        && x[1] < 10.0
+        && x[2] < 5.0)));
+}
+
+/// A thin plate (obstacle 0.2 d thick) between two lattice planes blocks every pair across it.
+#[test]
+fn thin_obstacle_blocks_interaction_across_it() {
+    let plate = BoxObstacle {
+        min_m: [5.9, 0.0, 0.0],
+        max_m: [6.1, 12.0, 10.0],
+    };
+    let f = tank(KernelKind::WendlandC2, BoxFaces::default(), vec![plate]);
+    for i in 0..f.parts.len() {
+        let left = f.parts.x[i][0] < 6.0;
+        for &j in &f.nb.col[f.nb.row(i)] {
+            assert_eq!(f.parts.x[j as usize][0] < 6.0, left);
+        }
+    }
+}
+
+/// A planar polygon can replace a tank face: with the floor given as a polygon (tank floor
+/// open), the floor-adjacent particles again see interior ρ̂ and λ, also in the corners it
+/// forms with the tank walls (polygon × tank-face double images).
+#[test]
+fn polygon_floor_acts_like_the_tank_floor() {
+    let faces = BoxFaces {
+        z_min: false,
+        ..Default::default()
+    };
+    let setup = FluidSetup {
+        particle_diameter_m: 1.0,
+        dt_s: 1e-3,
+        density_kg_m3: 1000.0,
+        kinematic_viscosity_m2_s: 0.0,
+        gravity_m_s2: [0.0, 0.0, -9.8],
+        tank: BoxWalls {
+            min_m: [0.0; 3],
+            max_m: [12.0, 12.0, 14.0],
+            faces,
+        },
+        obstacles: vec![],
+        polygons: vec![crate::setup::WallPolygon {
+            vertices_m: vec![
+                [0.0, 0.0, 0.0],
+                [12.0, 0.0, 0.0],
+                [12.0, 12.0, 0.0],
+                [0.0, 12.0, 0.0],
+            ],
+            normal: [0.0, 0.0, 1.0],
+        }],
+        water: vec![WaterBlock {
+            min_m: [0.0; 3],
+            max_m: [12.0, 12.0, 10.0],
+            initial_velocity_m_s: [0.0; 3],
+        }],
+        resolved_bodies: vec![],
+        params: IsphParams::default(),
+    };
+    let mut f = Fluid::new(setup).unwrap();
+    f.update_diagnostics();
+    let reference = find(&f, [6.5, 6.5, 5.5]);
+    for x in [[6.5, 6.5, 0.5], [0.5, 6.5, 0.5], [0.5, 0.5, 0.5]] {
+        let i = find(&f, x);
+        assert!((f.parts.rho_hat[i] - 1000.0).abs() < 1e-9, "{x:?}");
+        assert!(
+            (f.parts.lambda[i] - f.parts.lambda[reference]).abs() < 1e-9,
+            "{x:?}"
+        );
+        assert!(!f.parts.free_surface[i]);
+    }
+}

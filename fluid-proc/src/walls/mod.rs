@@ -1,0 +1,432 @@
+//! Polygon walls by the method of images (fluid-isph.md §4.3, the "IERP-like" semi-implicit
+//! formulation; the paper's IERP model itself is not public).
+//!
+//! Every particle within r_e of a wall face sees the mirror images of its neighbours (and of
+//! itself) across that face; near concave orthogonal edges and corners also the double and
+//! triple images. An image of j seen from i is admitted only when
+//! - every face of the product is within r_e of both i and j (so a_ij = a_ji: the PPE stays
+//!   symmetric, because reflections are isometries),
+//! - the faces of a product are mutually orthogonal and at most one of them is not a tank face
+//!   (products across two faces of one obstacle would double-count its convex edges),
+//! - both T x_i and T x_j fall inside solid (so images never overlap real fluid, e.g. next to
+//!   an obstacle's convex edge).
+//!
+//! On a resting lattice these images reproduce the virtual half-lattice of Harada et al.'s
+//! wall weight tables exactly (fluid-isph.md §4.3), so a particle next to a wall sees the
+//! interior values of ρ̂ and m_i. The same images enter the density, the moment matrix, the
+//! PPE (with hydrostatic image pressure p_j' = p_j + ρ0 g·(x_j' − x_j)), the pressure gradient,
+//! the divergence, the viscous term (slip-ratio image velocities) and the point sampling.
+
+pub(crate) mod geometry;
+
+use geometry::{FaceOwner, WallFace, segment_hits_box};
+
+use crate::linalg3::{axpy, dot, norm2, sub};
+use crate::neighbours::grid::Grid;
+use crate::setup::FluidSetup;
+
+/// Most faces one particle interacts with at once (a corner of the tank next to an obstacle).
+pub(crate) const MAX_NEAR: usize = 4;
+
+/// The faces within r_e of one particle and which products of them may form images.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct NearPlanes {
+    pub n: u8,
+    pub ids: [u16; MAX_NEAR],
+    /// Bit m (1 ≤ m < 2^n) set when mask m is an admissible transform for this particle:
+    /// orthogonal faces, at most one non-tank face, and T x_i inside solid.
+    pub ok_masks: u16,
+}
+
+impl NearPlanes {
+    #[inline(always)]
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+    #[inline(always)]
+    pub fn contains(&self, id: u16) -> bool {
+        self.ids[..self.n as usize].contains(&id)
+    }
+}
+
+/// A thin-wall blocker: pairs whose segment crosses it do not interact.
+#[derive(Debug, Clone, Copy)]
+enum Blocker {
+    Obstacle(usize),
+    Face(usize),
+}
+
+/// All walls of the scene.
+#[derive(Debug, Clone)]
+pub(crate) struct Walls {
+    pub faces: Vec<WallFace>,
+    orthogonal: Vec<bool>,
+    tank_min: [f64; 3],
+    tank_max: [f64; 3],
+    tank_closed: [bool; 6],
+    obstacles: Vec<([f64; 3], [f64; 3])>,
+    re: f64,
+    min_distance: f64,
+    slip: f64,
+    // Per grid cell: candidate faces and blockers (CSR).
+    cell_face_ptr: Vec<u32>,
+    cell_faces: Vec<u16>,
+    cell_block_ptr: Vec<u32>,
+    cell_blocks: Vec<Blocker>,
+}
+
+fn box_distance(x: [f64; 3], min: [f64; 3], max: [f64; 3]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..3 {
+        let e = (min[k] - x[k]).max(0.0).max(x[k] - max[k]);
+        s += e * e;
+    }
+    s.sqrt()
+}
+
+impl Walls {
+    /// Faces of the tank, the obstacles and the polygons; candidate lists on `grid`.
+    pub fn new(setup: &FluidSetup, grid: &Grid) -> Walls {
+        let d = setup.particle_diameter_m;
+        let re = setup.params.influence_radius_over_d * d;
+        let t = &setup.tank;
+        let closed = t.faces.as_array();
+        let mut faces = Vec::new();
+        for (k, &is_closed) in closed.iter().enumerate() {
+            if !is_closed {
+                continue;
+            }
+            let axis = k / 2;
+            let mut n = [0.0; 3];
+            let point = if k % 2 == 0 {
+                n[axis] = 1.0;
+                t.min_m
+            } else {
+                n[axis] = -1.0;
+                t.max_m
+            };
+            faces.push(WallFace::plane(point, n, FaceOwner::Tank(k as u8)));
+        }
+        let eps = 1e-9 * d;
+        for (oi, o) in setup.obstacles.iter().enumerate() {
+            for k in 0..6 {
+                let axis = k / 2;
+                let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
+                let mut n = [0.0; 3];
+                let c = if k % 2 == 0 {
+                    n[axis] = -1.0;
+                    o.min_m[axis]
+                } else {
+                    n[axis] = 1.0;
+                    o.max_m[axis]
+                };
+                // A face lying on a closed tank face with its fluid side outside the tank
+                // never meets fluid: skip it.
+                let on_tank = (k % 2 == 0 && closed[2 * axis] && (c - t.min_m[axis]).abs() < eps)
+                    || (k % 2 == 1 && closed[2 * axis + 1] && (c - t.max_m[axis]).abs() < eps);
+                if on_tank {
+                    continue;
+                }
+                let corner = |u: f64, v: f64| {
+                    let mut p = [0.0; 3];
+                    p[axis] = c;
+                    p[a1] = u;
+                    p[a2] = v;
+                    p
+                };
+                let verts = vec![
+                    corner(o.min_m[a1], o.min_m[a2]),
+                    corner(o.max_m[a1], o.min_m[a2]),
+                    corner(o.max_m[a1], o.max_m[a2]),
+                    corner(o.min_m[a1], o.max_m[a2]),
+                ];
+                faces.push(WallFace::polygon(verts, n, FaceOwner::Obstacle(oi)));
+            }
+        }
+        for (pi, p) in setup.polygons.iter().enumerate() {
+            faces.push(WallFace::polygon(
+                p.vertices_m.clone(),
+                p.normal,
+                FaceOwner::Polygon(pi),
+            ));
+        }
+        let nf = faces.len();
+        let mut orthogonal = vec![false; nf * nf];
+        for a in 0..nf {
+            for b in 0..nf {
+                orthogonal[a * nf + b] = dot(faces[a].normal, faces[b].normal).abs() < 1e-9;
+            }
+        }
+        let obstacles: Vec<_> = setup.obstacles.iter().map(|o| (o.min_m, o.max_m)).collect();
+        let mut w = Walls {
+            faces,
+            orthogonal,
+            tank_min: t.min_m,
+            tank_max: t.max_m,
+            tank_closed: closed,
+            obstacles,
+            re,
+            min_distance: setup.params.wall_min_distance_over_d * d,
+            slip: setup.params.slip_ratio,
+            cell_face_ptr: Vec::new(),
+            cell_faces: Vec::new(),
+            cell_block_ptr: Vec::new(),
+            cell_blocks: Vec::new(),
+        };
+        w.build_cell_candidates(grid);
+        w
+    }
+
+    fn build_cell_candidates(&mut self, grid: &Grid) {
+        let half_diag = 0.5 * 3f64.sqrt() * grid.cell;
+        let reach = self.re + half_diag + 1e-12;
+        self.cell_face_ptr = vec![0];
+        self.cell_block_ptr = vec![0];
+        for cz in 0..grid.dims[2] {
+            for cy in 0..grid.dims[1] {
+                for cx in 0..grid.dims[0] {
+                    let c = grid.centre([cx, cy, cz]);
+                    // Boundary cells also hold clamped points from outside the grid: give
+                    // them every face within reach of the clamped region conservatively.
+                    let boundary = cx == 0
+                        || cy == 0
+                        || cz == 0
+                        || cx + 1 == grid.dims[0]
+                        || cy + 1 == grid.dims[1]
+                        || cz + 1 == grid.dims[2];
+                    for (fi, f) in self.faces.iter().enumerate() {
+                        if boundary || f.distance(c) < reach {
+                            self.cell_faces.push(fi as u16);
+                            if !matches!(f.owner, FaceOwner::Tank(_) | FaceOwner::Obstacle(_)) {
+                                self.cell_blocks.push(Blocker::Face(fi));
+                            }
+                        }
+                    }
+                    for (oi, (mn, mx)) in self.obstacles.iter().enumerate() {
+                        if boundary || box_distance(c, *mn, *mx) < reach {
+                            self.cell_blocks.push(Blocker::Obstacle(oi));
+                        }
+                    }
+                    self.cell_face_ptr.push(self.cell_faces.len() as u32);
+                    self.cell_block_ptr.push(self.cell_blocks.len() as u32);
+                }
+            }
+        }
+    }
+
+    /// Whether `cell` has thin-wall blockers (pairs from it need the crossing test).
+    #[inline(always)]
+    pub fn cell_has_blockers(&self, cell: usize) -> bool {
+        self.cell_block_ptr[cell] != self.cell_block_ptr[cell + 1]
+    }
+
+    /// Whether the pair a–b (a in `cell`) is separated by an obstacle or polygon.
+    pub fn blocked(&self, cell: usize, a: [f64; 3], b: [f64; 3]) -> bool {
+        let r = self.cell_block_ptr[cell] as usize..self.cell_block_ptr[cell + 1] as usize;
+        self.cell_blocks[r].iter().any(|bl| match *bl {
+            Blocker::Obstacle(o) => {
+                let (mn, mx) = self.obstacles[o];
+                segment_hits_box(a, b, mn, mx)
+            }
+            Blocker::Face(f) => self.faces[f].segment_crosses(a, b),
+        })
+    }
+
+    /// Whether `p` lies inside solid: beyond a closed tank face, inside an obstacle, or
+    /// behind a polygon within r_e.
+    pub fn in_solid(&self, p: [f64; 3]) -> bool {
+        for k in 0..3 {
+            if (self.tank_closed[2 * k] && p[k] < self.tank_min[k])
+                || (self.tank_closed[2 * k + 1] && p[k] > self.tank_max[k])
+            {
+                return true;
+            }
+        }
+        if self
+            .obstacles
+            .iter()
+            .any(|(mn, mx)| (0..3).all(|k| p[k] > mn[k] && p[k] < mx[k]))
+        {
+            return true;
+        }
+        self.faces.iter().any(|f| {
+            matches!(f.owner, FaceOwner::Polygon(_)) && {
+                let s = f.signed_distance(p);
+                s < 0.0 && s > -self.re && f.projects_inside(p, 0.0)
+            }
+        })
+    }
+
+    /// Applies the reflections of `mask` (bits over `near.ids`) to a point.
+    #[inline]
+    pub fn transform_point(&self, near: &NearPlanes, mask: u8, mut x: [f64; 3]) -> [f64; 3] {
+        for b in 0..near.n as usize {
+            if mask & (1 << b) != 0 {
+                x = self.faces[near.ids[b] as usize].reflect_point(x);
+            }
+        }
+        x
+    }
+
+    /// Applies the image-velocity maps (slip ratio) of `mask` to a velocity.
+    #[inline]
+    pub fn transform_velocity(&self, near: &NearPlanes, mask: u8, mut v: [f64; 3]) -> [f64; 3] {
+        for b in 0..near.n as usize {
+            if mask & (1 << b) != 0 {
+                v = self.faces[near.ids[b] as usize].image_velocity(v, self.slip);
+            }
+        }
+        v
+    }
+
+    /// Faces within r_e of `x` on their fluid side, with the admissible transforms.
+    pub fn near_planes(&self, cell: usize, x: [f64; 3]) -> NearPlanes {
+        let mut near = NearPlanes::default();
+        let mut dist = [0.0f64; MAX_NEAR];
+        let r = self.cell_face_ptr[cell] as usize..self.cell_face_ptr[cell + 1] as usize;
+        for &fi in &self.cell_faces[r] {
+            let f = &self.faces[fi as usize];
+            let s = f.signed_distance(x);
+            if s <= 0.0 || s >= self.re {
+                continue;
+            }
+            let dd = f.distance(x);
+            if dd >= self.re {
+                continue;
+            }
+            // Keep the MAX_NEAR nearest.
+            let n = near.n as usize;
+            if n < MAX_NEAR {
+                near.ids[n] = fi;
+                dist[n] = dd;
+                near.n += 1;
+            } else {
+                let (worst, &wd) = dist
+                    .iter()
+                    .enumerate()
+                    .max_by(|a, b| a.1.total_cmp(b.1))
+                    .unwrap();
+                if dd < wd {
+                    near.ids[worst] = fi;
+                    dist[worst] = dd;
+                }
+            }
+        }
+        let nf = self.faces.len();
+        for mask in 1u8..(1u8 << near.n) {
+            let mut ok = true;
+            let mut non_tank = 0;
+            for a in 0..near.n as usize {
+                if mask & (1 << a) == 0 {
+                    continue;
+                }
+                let fa = near.ids[a] as usize;
+                if !matches!(self.faces[fa].owner, FaceOwner::Tank(_)) {
+                    non_tank += 1;
+                }
+                for b in a + 1..near.n as usize {
+                    if mask & (1 << b) != 0 && !self.orthogonal[fa * nf + near.ids[b] as usize] {
+                        ok = false;
+                    }
+                }
+            }
+            if ok && non_tank <= 1 && self.in_solid(self.transform_point(&near, mask, x)) {
+                near.ok_masks |= 1 << mask;
+            }
+        }
+        near
+    }
+
+    /// Visits the admissible images of x_j seen from x_i: calls `f(mask, x_i − T x_j, T x_j)`
+    /// for each with |x_i − T x_j| < r_e.
+    #[inline]
+    pub fn for_each_image(
+        &self,
+        xi: [f64; 3],
+        ni: &NearPlanes,
+        xj: [f64; 3],
+        nj: &NearPlanes,
+        mut f: impl FnMut(u8, [f64; 3], [f64; 3]),
+    ) {
+        let re2 = self.re * self.re;
+        let mut m = ni.ok_masks;
+        while m != 0 {
+            let mask = m.trailing_zeros() as u8;
+            m &= m - 1;
+            let mut all_in_j = true;
+            for b in 0..ni.n as usize {
+                if mask & (1 << b) != 0 && !nj.contains(ni.ids[b]) {
+                    all_in_j = false;
+                }
+            }
+            if !all_in_j {
+                continue;
+            }
+            let img = self.transform_point(ni, mask, xj);
+            let rel = sub(xi, img);
+            if norm2(rel) < re2 && self.in_solid(img) {
+                f(mask, rel, img);
+            }
+        }
+    }
+
+    /// Safety net (fluid-isph.md §4.3 item 8): a particle closer than the minimum distance to
+    /// a wall is put back at that distance and loses its inward normal velocity. Returns true
+    /// when it acted.
+    pub fn enforce_min_distance(&self, x: &mut [f64; 3], v: &mut [f64; 3]) -> bool {
+        let dm = self.min_distance;
+        let mut acted = false;
+        for k in 0..3 {
+            if self.tank_closed[2 * k] && x[k] < self.tank_min[k] + dm {
+                x[k] = self.tank_min[k] + dm;
+                v[k] = v[k].max(0.0);
+                acted = true;
+            }
+            if self.tank_closed[2 * k + 1] && x[k] > self.tank_max[k] - dm {
+                x[k] = self.tank_max[k] - dm;
+                v[k] = v[k].min(0.0);
+                acted = true;
+            }
+        }
+        for (mn, mx) in &self.obstacles {
+            if (0..3).all(|k| x[k] > mn[k] - dm && x[k] < mx[k] + dm) {
+                // Push out through the face of least penetration.
+                let mut best = (f64::INFINITY, 0usize, 0.0f64);
+                for k in 0..3 {
+                    let lo = x[k] - (mn[k] - dm);
+                    let hi = (mx[k] + dm) - x[k];
+                    if lo < best.0 {
+                        best = (lo, k, -1.0);
+                    }
+                    if hi < best.0 {
+                        best = (hi, k, 1.0);
+                    }
+                }
+                let (_, k, sgn) = best;
+                if sgn < 0.0 {
+                    x[k] = mn[k] - dm;
+                    v[k] = v[k].min(0.0);
+                } else {
+                    x[k] = mx[k] + dm;
+                    v[k] = v[k].max(0.0);
+                }
+                acted = true;
+            }
+        }
+        for f in &self.faces {
+            if !matches!(f.owner, FaceOwner::Polygon(_)) {
+                continue;
+            }
+            let s = f.signed_distance(*x);
+            if s < dm && s > -0.5 * self.re && f.projects_inside(*x, 0.0) {
+                *x = axpy(*x, dm - s, f.normal);
+                let vn = dot(*v, f.normal);
+                if vn < 0.0 {
+                    *v = axpy(*v, -vn, f.normal);
+                }
+                acted = true;
+            }
+        }
+        acted
+    }
+}

@@ -1,0 +1,82 @@
+//! Hydrostatic tank (fluid-isph.md §8.1, the brief's acceptance numbers), coarse: 2000
+//! particles, 1 s of simulated time.
+
+mod common;
+
+use common::{G, block, scene};
+use fluid_proc::{Fluid, IsphParams, ParticleKind};
+
+/// Water at rest, 0.2 × 0.1 m in plan, H = 0.1 m at d = 10 mm, in a 0.2 × 0.1 × 0.15 m tank.
+/// After 1 s: (a) below two influence radii from the surface the pressure deviates from
+/// ρ g (z_top − z) by less than 2 % of ρ g H (z_top: the top particle layer, where the
+/// free-surface Dirichlet condition p = 0 sits; fluid-isph.md §2.5 explains the d/2 offset to
+/// the physical surface); (b) no wall-adjacent particle is flagged free surface, the whole top
+/// layer is; (c) volume drift < 0.1 %; (d) max |v| < 1e-3 √(gH). All four are the brief's
+/// tolerances.
+#[test]
+fn hydrostatic_tank_at_rest_after_one_second() {
+    let d = 0.01;
+    let h = 0.1;
+    let setup = scene(
+        d,
+        [0.2, 0.1, 0.15],
+        block([0.0; 3], [0.2, 0.1, h]),
+        IsphParams::default(),
+    );
+    let mut f = Fluid::new(setup).unwrap();
+    let v0 = f.initial_volume_m3();
+    let dt = 5e-4;
+    let mut last = None;
+    for _ in 0..2000 {
+        last = Some(f.step(dt).unwrap());
+    }
+    let st = last.unwrap();
+    assert!((f.time_s() - 1.0).abs() < 1e-9);
+    let re = f.influence_radius_m();
+    let view = f.particles();
+    let z_top = view
+        .positions_m
+        .iter()
+        .map(|x| x[2])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let rgh = 1000.0 * G * h;
+    let mut max_err: f64 = 0.0;
+    for (x, p) in view.positions_m.iter().zip(view.pressure_pa) {
+        if z_top - x[2] > 2.0 * re {
+            max_err = max_err.max((p - 1000.0 * G * (z_top - x[2])).abs());
+        }
+    }
+    println!(
+        "pressure error {max_err:.3e} Pa ({:.4} % of rho g H)",
+        100.0 * max_err / rgh
+    );
+    assert!(max_err < 0.02 * rgh, "pressure error {max_err} Pa");
+    for (i, x) in view.positions_m.iter().enumerate() {
+        let top_layer = z_top - x[2] < 0.5 * d;
+        assert_eq!(
+            view.free_surface[i], top_layer,
+            "free-surface flag of the particle at {x:?}"
+        );
+    }
+    let drift = (f.volume_m3() - v0).abs() / v0;
+    println!("volume drift {drift:.3e}");
+    assert!(drift < 1e-3, "volume drift {drift}");
+    let vmax = view
+        .velocities_m_s
+        .iter()
+        .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+        .fold(0.0, f64::max);
+    println!(
+        "max |v| = {vmax:.3e} m/s (limit {:.3e})",
+        1e-3 * (G * h).sqrt()
+    );
+    assert!(vmax < 1e-3 * (G * h).sqrt(), "max |v| = {vmax}");
+    assert_eq!(st.max_speed_m_s, vmax);
+    assert!(view.kind.iter().all(|k| *k == ParticleKind::Fluid));
+    // Probe: the Shepard pressure at mid-depth matches hydrostatics (same 2 % band).
+    let p_mid = f.pressure_at([0.1, 0.05, 0.05]);
+    assert!(
+        (p_mid - 1000.0 * G * (z_top - 0.05)).abs() < 0.02 * rgh,
+        "{p_mid}"
+    );
+}
