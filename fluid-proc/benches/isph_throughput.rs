@@ -2,7 +2,7 @@
 //! 0.8 × 0.2 × 0.5 m, column 0.2 × 0.2 × 0.4 m) at d = 10 mm (16 000 particles) and
 //! d = 5 mm (128 000 particles).
 //!
-//! Run: `CARGO_TARGET_DIR=/work/target-fluid cargo bench -p fluid-proc --bench isph_throughput`
+//! Run: `cargo bench -p fluid-proc --bench isph_throughput`
 //! Environment: `BENCH_STEPS_16K` (default 200), `BENCH_STEPS_128K` (default 100),
 //! `BENCH_PRECONDITIONER` (`multigrid` | `jacobi`), `BENCH_ONLY` (`16k` | `128k`).
 //! Prints one row per size: particle-steps per second, the time split by phase, PPE

@@ -2,7 +2,7 @@
 //! 0.2 × 0.2 × 0.4 m), with the default parameters; prints the front, the column height and
 //! the PPE statistics, and the front error against the experiment.
 //!
-//! `CARGO_TARGET_DIR=/work/target-fluid cargo run --release -p fluid-proc --example dam_break -- [d_m] [t_end_s] [jacobi|multigrid]`
+//! `cargo run --release -p fluid-proc --example dam_break -- [d_m] [t_end_s] [jacobi|multigrid]`
 use fluid_proc::*;
 #[path = "../tests/common/mod.rs"]
 mod common;

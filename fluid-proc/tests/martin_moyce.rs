@@ -1,6 +1,6 @@
 //! Martin & Moyce (1952) n² = 2 dam-break validation (the paper's column in its tank).
 //! Long: ignored by default. Run with
-//! `CARGO_TARGET_DIR=/work/target-fluid cargo test --release -p fluid-proc --test martin_moyce -- --ignored --nocapture`
+//! `cargo test --release -p fluid-proc --test martin_moyce -- --ignored --nocapture`
 //! Results are recorded in docs/isph.md.
 
 mod common;

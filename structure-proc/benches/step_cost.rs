@@ -1,7 +1,7 @@
 //! Step cost of the ASI-Gauss solver for 3D moment frames of about 10, 100 and 1000 members, elastic and
 //! plastic, at the seed's dt = 5e-4 s. Prints a table (no timing assertions anywhere).
 //!
-//! Run: `CARGO_TARGET_DIR=/work/target-structure cargo bench -p structure-proc --bench step_cost`
+//! Run: `cargo bench -p structure-proc --bench step_cost`
 
 use std::time::Instant;
 use structure_proc::*;
