@@ -9,6 +9,7 @@
 #![warn(missing_docs)]
 
 pub mod case_file;
+pub mod compare;
 pub mod coupling;
 pub mod launch;
 pub mod output;

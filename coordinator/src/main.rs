@@ -62,6 +62,30 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Plot time series from run outputs on one figure and print peak, time of peak and RMS
+    /// differences against the first (e.g. unresolved against resolved force, the paper's Fig. 4).
+    Compare {
+        /// A series: LABEL=FILE:COLUMN (probes.csv) or LABEL=FILE:COLUMN:MEMBER (forces.csv);
+        /// repeat; the first is the reference.
+        #[arg(
+            long = "series",
+            value_name = "LABEL=FILE:COLUMN[:MEMBER]",
+            required = true
+        )]
+        series: Vec<String>,
+        /// The PNG to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Plot title.
+        #[arg(long, default_value = "")]
+        title: String,
+        /// y-axis label.
+        #[arg(long, default_value = "value")]
+        y_label: String,
+        /// Centred moving-average window applied to every series, s (0 = none).
+        #[arg(long, default_value_t = 0.0)]
+        smooth_s: f64,
+    },
     /// Check a case without running it.
     Check {
         /// The case file (TOML).
@@ -97,6 +121,13 @@ fn main() -> ExitCode {
             per_value,
             quiet,
         }),
+        Command::Compare {
+            series,
+            out,
+            title,
+            y_label,
+            smooth_s,
+        } => coordinator::compare::compare(&series, &out, &title, &y_label, smooth_s),
         Command::Check { case, overrides } => coordinator::check_command(&case, &overrides),
     };
     ExitCode::from(code)

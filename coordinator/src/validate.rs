@@ -128,6 +128,25 @@ fn run_and_physics(case: &Case, p: &mut Problems) {
             format!("must be zero (no VTU) or positive, got {iv}"),
         );
     }
+    if r.dt_s > 0.0 && r.end_time_s > 0.0 {
+        let every = case.output.snapshot_every(r.end_time_s, r.dt_s);
+        for (i, t) in case.output.images_at_s.iter().enumerate() {
+            let step = t / r.dt_s;
+            let on_snapshot = every > 0
+                && (step - step.round()).abs() < 1e-6
+                && protocol::control::snapshot_due(step.round() as u64, every, case.n_steps());
+            if !(*t >= 0.0 && *t <= r.end_time_s + 0.5 * r.dt_s && on_snapshot) {
+                p.add(
+                    format!("output.images_at_s[{i}]"),
+                    format!(
+                        "{t} s is not a snapshot time (snapshots every {} s from 0 to {} s; see output.vtk_interval_s)",
+                        every as f64 * r.dt_s,
+                        r.end_time_s
+                    ),
+                );
+            }
+        }
+    }
 }
 
 fn tank_and_obstacles(case: &Case, p: &mut Problems) {

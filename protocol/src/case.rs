@@ -562,6 +562,10 @@ pub struct Output {
     /// Reference data (experiments, closed forms) drawn over a probe's plot and compared with it.
     #[serde(default, rename = "reference")]
     pub references: Vec<Reference>,
+    /// Times at which a side-view PNG of particles and members is drawn (each must be a
+    /// snapshot time), s.
+    #[serde(default)]
+    pub images_at_s: Vec<f64>,
 }
 
 impl Default for Output {
@@ -570,6 +574,19 @@ impl Default for Output {
             vtk_interval_s: None,
             plots: true,
             references: Vec::new(),
+            images_at_s: Vec::new(),
+        }
+    }
+}
+
+impl Output {
+    /// Windows between snapshots for a run of `end_time_s` with `dt_s` (0 = no snapshots).
+    pub fn snapshot_every(&self, end_time_s: f64, dt_s: f64) -> u64 {
+        let interval = self.vtk_interval_s.unwrap_or(end_time_s / 20.0);
+        if interval <= 0.0 {
+            0
+        } else {
+            ((interval / dt_s).round() as u64).max(1)
         }
     }
 }

@@ -104,6 +104,7 @@ pub fn line_plot(
     }
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 16))
@@ -153,4 +154,87 @@ mod tests {
         assert_eq!(&bytes[1..4], b"PNG");
         let _ = std::fs::remove_file(&path);
     }
+}
+
+/// What a side-view image shows.
+pub struct SideView<'a> {
+    /// Title.
+    pub title: String,
+    /// Horizontal (x) and vertical (z) ranges, m.
+    pub x_range: (f64, f64),
+    /// Vertical range, m.
+    pub z_range: (f64, f64),
+    /// Speed mapped to the top of the colour scale, m/s.
+    pub speed_scale: f64,
+    /// Particle diameter, m (sets the dot size).
+    pub particle_diameter_m: f64,
+    /// Fluid particles.
+    pub particles: &'a [protocol::wire::ParticleRecord],
+    /// Beam elements.
+    pub beams: &'a [protocol::wire::BeamRecord],
+}
+
+/// Draws particles (x–z side view, coloured by speed, viridis) and beam elements (grey; plastic
+/// hinge orange; fractured member red; drawn with their section width, slightly transparent: an
+/// unresolved member does not displace the fluid) into a PNG.
+pub fn side_view(path: &Path, v: &SideView<'_>) -> Result<(), String> {
+    use plotters::style::colors::colormaps::ViridisRGB;
+    use protocol::wire::{BEAM_MEMBER_FRACTURED, BEAM_PLASTIC_HINGE};
+    register_font();
+    let e = |x: &dyn std::fmt::Display| format!("{}: {x}", path.display());
+    let (w_m, h_m) = (v.x_range.1 - v.x_range.0, v.z_range.1 - v.z_range.0);
+    let width = 1200u32;
+    let height = ((f64::from(width) - 100.0) * h_m / w_m + 120.0).clamp(200.0, 1600.0) as u32;
+    let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(&v.title, ("sans-serif", 24))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(v.x_range.0..v.x_range.1, v.z_range.0..v.z_range.1)
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("z (m)")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|x| e(&x))?;
+    let px_per_m = (f64::from(width) - 100.0) / w_m;
+    let radius = ((0.5 * px_per_m * v.particle_diameter_m).round() as i32).clamp(1, 8);
+    let mut order: Vec<usize> = (0..v.particles.len()).collect();
+    // back to front in y, so the nearer particles are drawn last
+    order.sort_by(|a, b| v.particles[*a].position_m[1].total_cmp(&v.particles[*b].position_m[1]));
+    chart
+        .draw_series(order.iter().map(|&i| {
+            let p = &v.particles[i];
+            let s = p.velocity_m_s.iter().map(|c| c * c).sum::<f64>().sqrt();
+            let c = ViridisRGB::get_color((s / v.speed_scale).clamp(0.0, 1.0));
+            Circle::new((p.position_m[0], p.position_m[2]), radius, c.filled())
+        }))
+        .map_err(|x| e(&x))?;
+    for b in v.beams {
+        let color = if b.flags & BEAM_MEMBER_FRACTURED != 0 {
+            RGBColor(214, 39, 40)
+        } else if b.flags & BEAM_PLASTIC_HINGE != 0 {
+            RGBColor(255, 127, 14)
+        } else {
+            RGBColor(60, 60, 60)
+        };
+        let stroke = ((b.section_size_m[0] * px_per_m).round() as u32).clamp(2, 60);
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(b.x0_m[0], b.x0_m[2]), (b.x1_m[0], b.x1_m[2])],
+                color.mix(0.75).stroke_width(stroke),
+            )))
+            .map_err(|x| e(&x))?;
+    }
+    root.draw(&Text::new(
+        format!("colour: |v| from 0 to {:.2} m/s", v.speed_scale),
+        (70, (height - 18) as i32),
+        ("sans-serif", 14),
+    ))
+    .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))
 }

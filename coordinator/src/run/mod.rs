@@ -337,15 +337,9 @@ fn handshake(
         peer.reported = format!("{} {}", hello.solver, hello.version);
     }
     let n_steps = case.n_steps();
-    let interval = case
+    let snapshot_every = case
         .output
-        .vtk_interval_s
-        .unwrap_or(case.run.end_time_s / 20.0);
-    let snapshot_every = if interval <= 0.0 {
-        0
-    } else {
-        ((interval / case.run.dt_s).round() as u64).max(1)
-    };
+        .snapshot_every(case.run.end_time_s, case.run.dt_s);
     let coupled = case.has_fluid() && case.has_structure();
     for role in &roles {
         let welcome = Down::Welcome(Welcome {
