@@ -242,7 +242,7 @@ mod tests {
     #[test]
     fn metrics_against_the_first_series() {
         let a: Vec<(f64, f64)> = (0..11)
-            .map(|k| (0.1 * k as f64, (k as f64 - 5.0).abs() * -1.0 + 5.0))
+            .map(|k| (0.1 * k as f64, 5.0 - (k as f64 - 5.0).abs()))
             .collect();
         let b: Vec<(f64, f64)> = a.iter().map(|&(t, v)| (t + 0.1, 1.1 * v)).collect();
         let m = metrics(&["a".into(), "b".into()], &[a, b]);

@@ -128,34 +128,6 @@ fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn writes_a_png_with_text() {
-        let path = std::env::temp_dir().join(format!("cosim-plot-{}.png", std::process::id()));
-        let pts: Vec<(f64, f64)> = (0..50)
-            .map(|i| (i as f64 * 0.01, (i as f64 * 0.2).sin()))
-            .collect();
-        line_plot(
-            &path,
-            "test",
-            "time (s)",
-            "force (N)",
-            &[Series {
-                label: "a".into(),
-                points: &pts,
-                markers: false,
-            }],
-        )
-        .unwrap();
-        let bytes = std::fs::read(&path).unwrap();
-        assert_eq!(&bytes[1..4], b"PNG");
-        let _ = std::fs::remove_file(&path);
-    }
-}
-
 /// What a side-view image shows.
 pub struct SideView<'a> {
     /// Title.
@@ -237,4 +209,32 @@ pub fn side_view(path: &Path, v: &SideView<'_>) -> Result<(), String> {
     ))
     .map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_a_png_with_text() {
+        let path = std::env::temp_dir().join(format!("cosim-plot-{}.png", std::process::id()));
+        let pts: Vec<(f64, f64)> = (0..50)
+            .map(|i| (i as f64 * 0.01, (i as f64 * 0.2).sin()))
+            .collect();
+        line_plot(
+            &path,
+            "test",
+            "time (s)",
+            "force (N)",
+            &[Series {
+                label: "a".into(),
+                points: &pts,
+                markers: false,
+            }],
+        )
+        .unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        let _ = std::fs::remove_file(&path);
+    }
 }
