@@ -1,0 +1,111 @@
+//! Coupled cases through the coordinator with both real solvers (`fluid-proc` and
+//! `structure-proc`), at a coarse resolution (d = 20 mm, 2 000 particles; seconds). The paper's
+//! resolutions are documented in docs/paper-reproduction.md.
+
+use integration_tests::{Csv, Scratch, case, run_case, summary};
+
+const COARSE: &str = "fluid.particle_diameter_m=0.02";
+
+/// PAPER 5.1, UNRESOLVED (cases/paper_prism_unresolved) at d = 20 mm to t = 0.3 s.
+///
+/// The run completes with both solvers; the prism is dry until the surge arrives and then pushed
+/// downstream; and momentum is booked exactly across the seam, every step: the reactions the
+/// fluid reports applying equal minus the drag on the structure (coupling.csv, per step, and
+/// summary.json's running maximum), to round-off (1e-9 of the largest drag).
+#[test]
+fn paper_prism_coupled_run_books_momentum_every_step() {
+    let out = Scratch::new("coupled");
+    let o = run_case(
+        &case("paper_prism_unresolved"),
+        out.path(),
+        &[COARSE, "run.end_time_s=0.3", "output.vtk_interval_s=0.1"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(out.path());
+    assert_eq!(s["status"], "completed");
+    let roles: Vec<&str> = s["participants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["role"].as_str().unwrap())
+        .collect();
+    assert_eq!(roles, ["fluid", "structure"]);
+    let forces = Csv::read(&out.join("forces.csv"));
+    let (t, fx) = (forces.numbers("time_s"), forces.numbers("fx_n"));
+    // dry before the surge reaches the sampling point one width upstream (x = 0.35 m)
+    assert!(
+        t.iter()
+            .zip(&fx)
+            .filter(|(t, _)| **t < 0.08)
+            .all(|(_, f)| *f == 0.0)
+    );
+    let peak = fx.iter().copied().fold(0.0, f64::max);
+    assert!(
+        peak > 1.0,
+        "the surge pushes the prism downstream: peak {peak} N"
+    );
+    let coupling = Csv::read(&out.join("coupling.csv"));
+    let max_drag = s["momentum"]["max_drag_n"].as_f64().unwrap();
+    for c in ["x", "y", "z"] {
+        let drag = coupling.numbers(&format!("drag_{c}_n"));
+        let sent = coupling.numbers(&format!("reaction_sent_{c}_n"));
+        let applied = coupling.numbers(&format!("reaction_applied_{c}_n"));
+        for k in 0..drag.len() {
+            assert!((sent[k] + drag[k]).abs() <= 1e-9 * max_drag, "step {k}");
+            assert!(
+                (applied[k] - sent[k]).abs() <= 1e-9 * max_drag,
+                "step {k}: {} vs {}",
+                applied[k],
+                sent[k]
+            );
+        }
+    }
+    assert!(s["momentum"]["max_applied_imbalance_n"].as_f64().unwrap() <= 1e-9 * max_drag);
+    assert!(
+        out.join("vtk/fluid_000600.vtu").exists() && out.join("vtk/structure_000600.vtu").exists()
+    );
+}
+
+/// PAPER 6, WASH-AWAY (cases/paper_prism_washaway) at d = 20 mm: the weakened prism yields and
+/// breaks at its base (a fracture event of member `prism` at z = 0), and the loose piece is
+/// carried downstream: its centroid x rises after the fracture, by at least one prism width
+/// (0.05 m) by t = 0.4 s.
+#[test]
+fn paper_washaway_breaks_at_the_base_and_the_piece_moves_downstream() {
+    let out = Scratch::new("washaway");
+    let o = run_case(
+        &case("paper_prism_washaway"),
+        out.path(),
+        &[
+            COARSE,
+            "run.end_time_s=0.4",
+            "output.vtk_interval_s=0.1",
+            "output.images_at_s=[0.3]",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(out.path());
+    let fracture = s["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["kind"] == "fracture")
+        .expect("a fracture event");
+    assert_eq!(fracture["member"], "prism");
+    assert!(
+        fracture["position_m"][2].as_f64().unwrap().abs() < 1e-9,
+        "{fracture}"
+    );
+    let t_break = fracture["time_s"].as_f64().unwrap();
+    let probes = Csv::read(&out.join("probes.csv"));
+    let t = probes.numbers("time_s");
+    let x = probes.numbers("prism_centroid_x_m");
+    let at = |time: f64| x[t.iter().position(|v| *v >= time).unwrap()];
+    assert!(
+        at(0.4) - at(t_break) > 0.05,
+        "centroid {} -> {}",
+        at(t_break),
+        at(0.4)
+    );
+    assert!(out.join("plots/snapshot_0.3000s.png").exists());
+}
