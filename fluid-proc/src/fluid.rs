@@ -286,6 +286,7 @@ impl Fluid {
     /// step act in its predictor and are then cleared.
     pub fn step(&mut self, dt: f64) -> Result<StepStats, FluidError> {
         let step = self.step + 1;
+        self.check_finite(step)?;
         self.check_dt(dt, step)?;
         let mut times = PhaseTimes::default();
         let n = self.parts.len();

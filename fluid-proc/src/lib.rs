@@ -40,6 +40,7 @@ mod probes;
 mod reactions;
 mod sampling;
 mod setup;
+mod state_check;
 mod stats;
 mod walls;
 

@@ -13,6 +13,7 @@ use fluid_proc::{
     PointSample, ResolvedBody, WaterBlock,
 };
 use protocol::case::{Case, Component, ProbeKind};
+use protocol::fault::FaultKind;
 use protocol::runtime::{
     CheckError, FluidSolver, Setup, SolverError, StepReport, Window, parse_options, run_fluid,
 };
@@ -39,6 +40,7 @@ struct IsphParticipant {
     centroids: Vec<[f64; 3]>,
     fallbacks: Vec<[f64; 3]>,
     forces: Vec<[f64; 3]>,
+    faults: Vec<(FaultKind, u64)>,
 }
 
 /// Maps the case onto the library's setup; errors name the case key.
@@ -152,6 +154,7 @@ impl FluidSolver for IsphParticipant {
             centroids: Vec::new(),
             fallbacks: Vec::new(),
             forces: Vec::new(),
+            faults: protocol::fault::requested(),
         })
     }
 
@@ -222,6 +225,9 @@ impl FluidSolver for IsphParticipant {
             .fluid
             .set_point_reactions(&self.centroids, &self.fallbacks, &self.forces)
             .map_err(solver_error)?;
+        if protocol::fault::armed(&self.faults, FaultKind::VelocityNan, window.step) {
+            self.fluid.inject_nan_velocity();
+        }
         let s = self.fluid.step(window.dt_s).map_err(solver_error)?;
         let t = &s.timings;
         let stats = vec![

@@ -19,6 +19,7 @@
 pub mod case;
 pub mod channel;
 pub mod control;
+pub mod fault;
 pub mod link;
 pub mod naming;
 pub mod process;

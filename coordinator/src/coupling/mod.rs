@@ -74,7 +74,7 @@ impl std::fmt::Display for CouplingError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             CouplingError::Segment { element_id, reason } => {
-                write!(f, "structure sent element {element_id} with {reason}")
+                write!(f, "sent element {element_id} with {reason}")
             }
             CouplingError::Sample {
                 index,
@@ -82,7 +82,7 @@ impl std::fmt::Display for CouplingError {
                 reason,
             } => write!(
                 f,
-                "fluid sent sample {index} at ({:.4}, {:.4}, {:.4}) m with {reason}",
+                "sent sample {index} (point ({:.4}, {:.4}, {:.4}) m) with {reason}",
                 position[0], position[1], position[2]
             ),
         }

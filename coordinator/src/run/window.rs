@@ -113,6 +113,7 @@ pub(super) fn step_all(
     let mut totals = vec![MemberTotals::default(); case.members.len()];
     let mut epoch = 0_u64;
     let mut max_subs = 0_usize;
+    let faults = protocol::fault::requested();
     for n in 0..n_steps {
         let t_n = n as f64 * dt;
         let window_start = Instant::now();
@@ -218,6 +219,11 @@ pub(super) fn step_all(
                 })?;
             coupling_w += c1.elapsed().as_secs_f64();
             ledger.timings.coupling += coupling_w;
+        }
+        if protocol::fault::armed(&faults, protocol::fault::FaultKind::LoadNan, n)
+            && let Some(l) = buffers.loads.first_mut()
+        {
+            l.force_n[0] = f64::NAN;
         }
         // 6: loads and reactions; both solvers advance at the same time
         if let Some(s) = &fleet.structure {

@@ -92,6 +92,7 @@ fn serve<S: FluidSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
         Points(StepHeader),
         Reactions(StepHeader),
     }
+    let faults = crate::fault::requested();
     let mut points = Vec::new();
     let mut samples = Vec::new();
     let mut reactions = Vec::new();
@@ -128,6 +129,11 @@ fn serve<S: FluidSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
                             points.len()
                         )),
                     ));
+                }
+                if crate::fault::armed(&faults, crate::fault::FaultKind::SampleNan, step)
+                    && let Some(s) = samples.first_mut()
+                {
+                    s.velocity_m_s[0] = f64::NAN;
                 }
                 sample_s += started.elapsed().as_secs_f64();
                 conn.link
