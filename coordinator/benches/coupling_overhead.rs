@@ -177,28 +177,28 @@ fn main() {
     }
     println!("{table}");
     let doc = root().join("docs/benchmarks.md");
-    let begin = "<!-- coupling-overhead:begin -->";
-    let end = "<!-- coupling-overhead:end -->";
-    if let Ok(text) = std::fs::read_to_string(&doc)
-        && let (Some(a), Some(b)) = (text.find(begin), text.find(end))
-    {
-        let cpu = std::fs::read_to_string("/proc/cpuinfo")
-            .ok()
-            .and_then(|c| {
-                c.lines()
-                    .find(|l| l.starts_with("model name"))
-                    .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
-            })
-            .unwrap_or_default();
-        let body = format!(
-            "{begin}\nMedian of {REPEATS} runs of {STEPS} windows each, measured by `cargo bench -p coordinator --bench coupling_overhead` on {} cores ({cpu}).\n\n{table}{end}",
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(0)
-        );
-        let new = format!("{}{}{}", &text[..a], body, &text[b + end.len()..]);
-        std::fs::write(&doc, new).unwrap();
-        println!("updated {}", doc.display());
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_default();
+    let body = format!(
+        "Median of {REPEATS} runs of {STEPS} windows each, measured by `cargo bench -p coordinator --bench coupling_overhead` on {} cores ({cpu}).\n\n{table}",
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(0)
+    );
+    match coordinator::bench::markdown::replace_section(
+        &doc,
+        "coupling-overhead",
+        "Coupling overhead",
+        &body,
+    ) {
+        Ok(()) => println!("updated {}", doc.display()),
+        Err(e) => eprintln!("error: {e}"),
     }
     let _ = std::fs::remove_dir_all(&scratch);
 }

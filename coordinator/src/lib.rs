@@ -8,6 +8,7 @@
 //! The binary `coordinator` is a thin command line over [`run_command`] and [`check_command`].
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod case_file;
 pub mod compare;
 pub mod coupling;
@@ -90,6 +91,22 @@ fn check_references(loaded: &LoadedCase) -> Vec<CaseError> {
                 file: file.clone(),
                 key: key.clone(),
                 reason: "scales and offset must be finite".into(),
+            });
+        }
+        if !(r.max_lead_s.is_finite() && r.max_lead_s >= 0.0) {
+            errors.push(CaseError {
+                file: file.clone(),
+                key: format!("{key}.max_lead_s"),
+                reason: format!("must be a finite time >= 0 s, got {}", r.max_lead_s),
+            });
+        }
+        if let (Some(a), Some(b)) = (r.compare_from_s, r.compare_to_s)
+            && a.partial_cmp(&b) != Some(std::cmp::Ordering::Less)
+        {
+            errors.push(CaseError {
+                file: file.clone(),
+                key: format!("{key}.compare_to_s"),
+                reason: format!("must be later than compare_from_s = {a} s, got {b} s"),
             });
         }
         if let Err(reason) = output::reference::load(&loaded.dir, r) {

@@ -86,6 +86,31 @@ enum Command {
         #[arg(long, default_value_t = 0.0)]
         smooth_s: f64,
     },
+    /// Run time against error: run a benchmark suite (cases/bench/*.toml), each point as its own
+    /// run, and write bench.csv, log-log plots and (with --docs) the tables into the docs.
+    Bench {
+        /// The suite file (TOML).
+        suite: PathBuf,
+        /// Output folder (one subfolder per sweep and point).
+        #[arg(long)]
+        out: PathBuf,
+        /// Quick mode (CI): the quick values and lines only, one run each; exit 1 if an error
+        /// exceeds its bound.
+        #[arg(long)]
+        quick: bool,
+        /// Runs per point; the median wall time is reported.
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+        /// Write the tables into the suite's doc file and the plots into its image folder.
+        #[arg(long)]
+        docs: bool,
+        /// Run only this sweep (repeatable).
+        #[arg(long = "only", value_name = "SWEEP")]
+        only: Vec<String>,
+        /// Run only the first K values of each sweep (they go from cheap to costly).
+        #[arg(long, value_name = "K")]
+        max_values: Option<usize>,
+    },
     /// Check a case without running it.
     Check {
         /// The case file (TOML).
@@ -128,6 +153,23 @@ fn main() -> ExitCode {
             y_label,
             smooth_s,
         } => coordinator::compare::compare(&series, &out, &title, &y_label, smooth_s),
+        Command::Bench {
+            suite,
+            out,
+            quick,
+            repeats,
+            docs,
+            only,
+            max_values,
+        } => coordinator::bench::bench(&coordinator::bench::BenchOptions {
+            suite: &suite,
+            out: &out,
+            quick,
+            repeats,
+            docs,
+            only: &only,
+            max_values,
+        }),
         Command::Check { case, overrides } => coordinator::check_command(&case, &overrides),
     };
     ExitCode::from(code)

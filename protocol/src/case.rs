@@ -612,6 +612,18 @@ pub struct Reference {
     /// Added after scaling, in probe units.
     #[serde(default)]
     pub value_offset: f64,
+    /// The largest time by which the probe may lead the reference in the comparison, s (the
+    /// best lead in [0, max_lead_s] is chosen and reported). Default 0: no shift. For a dam
+    /// break the experiment's gate took time to open, so the numerical front leads
+    /// (fluid-isph.md §8.2).
+    #[serde(default)]
+    pub max_lead_s: f64,
+    /// Reference points before this time are left out of the comparison, s (default: none).
+    #[serde(default)]
+    pub compare_from_s: Option<f64>,
+    /// Reference points after this time are left out of the comparison, s (default: none).
+    #[serde(default)]
+    pub compare_to_s: Option<f64>,
 }
 
 impl Case {

@@ -151,6 +151,12 @@ impl Csv {
             .map(|r| r[c].parse().unwrap_or(f64::NAN))
             .collect()
     }
+
+    /// A column as text.
+    pub fn text(&self, name: &str) -> Vec<String> {
+        let c = self.col(name);
+        self.rows.iter().map(|r| r[c].clone()).collect()
+    }
 }
 
 /// Reads `summary.json`.

@@ -77,6 +77,7 @@ struct ProbeReference {
     probe: usize,
     label: String,
     points: Vec<(f64, f64)>,
+    window: reference::Window,
 }
 
 /// One row of `coupling.csv`.
@@ -156,12 +157,19 @@ impl Outputs {
     }
 
     /// Attaches reference data to a probe column (ignored if there is no such column).
-    pub fn add_reference(&mut self, probe: &str, label: &str, points: Vec<(f64, f64)>) {
+    pub fn add_reference(
+        &mut self,
+        probe: &str,
+        label: &str,
+        points: Vec<(f64, f64)>,
+        window: reference::Window,
+    ) {
         if let Some(k) = self.probe_names.iter().position(|n| n == probe) {
             self.references.push(ProbeReference {
                 probe: k,
                 label: label.to_string(),
                 points,
+                window,
             });
         }
     }
@@ -177,6 +185,7 @@ impl Outputs {
                     &r.label,
                     &self.probe_history[k],
                     &r.points,
+                    r.window,
                 )
             })
             .collect()

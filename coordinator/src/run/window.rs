@@ -91,7 +91,12 @@ pub(super) fn step_all(
     for r in &case.output.references {
         // checked before the run started (`prepare`)
         if let Ok(points) = crate::output::reference::load(&loaded.dir, r) {
-            out.add_reference(&r.probe, &r.label, points);
+            out.add_reference(
+                &r.probe,
+                &r.label,
+                points,
+                crate::output::reference::Window::of(r),
+            );
         }
     }
     out.probe_row(0.0, &started.initial_probes)
