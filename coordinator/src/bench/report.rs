@@ -103,7 +103,8 @@ pub fn table(sweep: &Sweep, points: &[&Point], command: &str) -> String {
     t
 }
 
-/// Error against wall time on log-log axes (log10 of both), one line per option.
+/// Error against wall time on log-log axes (log10 of both), one line per option, its points
+/// joined in the order of the swept values.
 pub fn plot(path: &Path, sweep: &Sweep, points: &[&Point]) -> Result<(), String> {
     let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for p in points {
@@ -117,9 +118,6 @@ pub fn plot(path: &Path, sweep: &Sweep, points: &[&Point]) -> Result<(), String>
             None => lines.push((p.line.clone(), vec![xy])),
         }
     }
-    for (_, v) in &mut lines {
-        v.sort_by(|a, b| a.0.total_cmp(&b.0));
-    }
     let series: Vec<Series<'_>> = lines
         .iter()
         .map(|(label, v)| Series {
@@ -130,8 +128,8 @@ pub fn plot(path: &Path, sweep: &Sweep, points: &[&Point]) -> Result<(), String>
         .collect();
     line_plot(
         path,
-        &format!("{} (one point per {})", sweep.title, sweep.vary),
-        "log10 wall time [s]",
+        &sweep.title,
+        &format!("log10 wall time [s]  (one point per {})", sweep.vary),
         "log10 error",
         &series,
     )

@@ -93,6 +93,17 @@ pub fn line_plot(
                 .label(s.label.clone())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
         } else {
+            // A line of few points (a sweep) also shows its points.
+            if s.points.len() <= 20 {
+                let vertices = s
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|p| p.0.is_finite() && p.1.is_finite());
+                chart
+                    .draw_series(vertices.map(|p| Circle::new(p, 4, color.filled())))
+                    .map_err(|x| e(&x))?;
+            }
             chart
                 .draw_series(LineSeries::new(points, color.stroke_width(2)))
                 .map_err(|x| e(&x))?
