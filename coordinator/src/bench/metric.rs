@@ -59,21 +59,53 @@ pub fn period(points: &[(f64, f64)]) -> Result<f64, String> {
     Ok((crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64)
 }
 
-/// The error of the run in `dir`; `against` is the output folder of the other case's run for
-/// [`Metric::AgainstCase`].
-pub fn evaluate(metric: &Metric, dir: &Path, against: Option<&Path>) -> Result<f64, String> {
+fn summary(dir: &Path) -> Result<serde_json::Value, String> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The largest relative difference |a − b| / max(|a|, |b|) of the numbers of two CSV files of
+/// the same shape (0 when identical; 1 when a cell is non-numeric in one only, or the shapes
+/// differ).
+pub fn csv_difference(a: &Path, b: &Path) -> Result<f64, String> {
+    let read = |p: &Path| std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()));
+    let (ta, tb) = (read(a)?, read(b)?);
+    let (la, lb): (Vec<&str>, Vec<&str>) = (ta.lines().collect(), tb.lines().collect());
+    if la.len() != lb.len() {
+        return Ok(1.0);
+    }
+    let mut worst: f64 = 0.0;
+    for (x, y) in la.iter().zip(&lb) {
+        let (cx, cy): (Vec<&str>, Vec<&str>) = (x.split(',').collect(), y.split(',').collect());
+        if cx.len() != cy.len() {
+            return Ok(1.0);
+        }
+        for (u, v) in cx.iter().zip(&cy) {
+            match (u.parse::<f64>(), v.parse::<f64>()) {
+                (Ok(p), Ok(q)) if p != q => {
+                    worst = worst.max((p - q).abs() / p.abs().max(q.abs()));
+                }
+                (Ok(_), Ok(_)) => {}
+                _ if u != v => worst = worst.max(1.0),
+                _ => {}
+            }
+        }
+    }
+    Ok(worst)
+}
+
+/// The error of the run in `dir`; `second` is the output folder of the other case's run for
+/// [`Metric::AgainstCase`], or of the repeated run for [`Metric::RepeatIdentical`].
+pub fn evaluate(metric: &Metric, dir: &Path, second: Option<&Path>) -> Result<f64, String> {
     match metric {
         Metric::Reference { probe } => {
-            let path = dir.join("summary.json");
-            let text =
-                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let summary: serde_json::Value =
-                serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            let summary = summary(dir)?;
             summary["references"]
                 .as_array()
                 .and_then(|refs| refs.iter().find(|r| r["probe"] == probe.as_str()))
                 .and_then(|r| r["max_relative_error"].as_f64())
-                .ok_or_else(|| format!("{}: no reference comparison for `{probe}`", path.display()))
+                .ok_or_else(|| format!("{}: no reference comparison for `{probe}`", dir.display()))
         }
         Metric::ProbeMean {
             probe,
@@ -115,12 +147,42 @@ pub fn evaluate(metric: &Metric, dir: &Path, against: Option<&Path>) -> Result<f
             smooth_s,
             ..
         } => {
-            let other_dir = against.ok_or("the other case was not run")?;
+            let other_dir = second.ok_or("the other case was not run")?;
             let own = smooth(&series(dir, "forces.csv", column, Some(member))?, *smooth_s);
             let other = smooth(&series(other_dir, "probes.csv", probe, None)?, *smooth_s);
             let m = metrics(&["other".into(), "own".into()], &[other, own]);
             Ok(m[1].rms_difference_over_reference_peak)
         }
+        Metric::Stat {
+            name,
+            field,
+            expected,
+        } => {
+            let summary = summary(dir)?;
+            let v = summary["stats"][name.as_str()][field.as_str()]
+                .as_f64()
+                .ok_or_else(|| format!("{}: no statistic `{name}.{field}`", dir.display()))?;
+            Ok(match expected {
+                Some(e) => relative(v, *e),
+                None => v.abs(),
+            })
+        }
+        Metric::MaxAbsForce { member, column } => {
+            Ok(series(dir, "forces.csv", column, Some(member))?
+                .iter()
+                .fold(0.0, |m: f64, p| m.max(p.1.abs())))
+        }
+        Metric::RepeatIdentical => {
+            let other = second.ok_or("the repeated run is missing")?;
+            let mut worst: f64 = 0.0;
+            for f in ["forces.csv", "probes.csv", "coupling.csv"] {
+                if dir.join(f).exists() || other.join(f).exists() {
+                    worst = worst.max(csv_difference(&dir.join(f), &other.join(f))?);
+                }
+            }
+            Ok(worst)
+        }
+        Metric::Outcome => Ok(0.0),
     }
 }
 

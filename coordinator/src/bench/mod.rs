@@ -10,14 +10,15 @@
 
 pub mod markdown;
 pub mod metric;
+pub mod process;
 pub mod report;
 pub mod spec;
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use crate::{EXIT_FAILED, EXIT_INVALID, EXIT_OK, prepare};
-use spec::{Metric, Suite, Sweep, relative, value_text};
+use process::run_case;
+use spec::{Metric, Outcome, Suite, SuiteKind, Sweep, relative, value_text};
 
 /// Options of `coordinator bench`.
 pub struct BenchOptions<'a> {
@@ -66,6 +67,14 @@ pub struct Point {
     pub peak_rss_mib: f64,
     /// `ok`, or why the point has no error.
     pub status: String,
+    /// How the run ended.
+    pub outcome: Outcome,
+    /// The run's last error line (empty when it completed).
+    pub message: String,
+    /// Whether the outcome is one the sweep accepts (and a refusal or stop names the cause).
+    pub outcome_accepted: bool,
+    /// The sweep's pass criterion in words.
+    pub criterion: String,
 }
 
 impl Point {
@@ -80,81 +89,11 @@ impl Point {
         }
     }
 
-    /// Whether the error is within the bound.
+    /// Whether the point passes: an accepted outcome, and for a completed run the error within
+    /// the bound.
     pub fn passes(&self) -> bool {
-        self.error <= self.bound
+        self.outcome_accepted && (self.outcome != Outcome::Completes || self.error <= self.bound)
     }
-}
-
-/// What one `coordinator run` process gave.
-struct RunResult {
-    wall_s: f64,
-    peak_rss_mib: f64,
-    exit: i32,
-}
-
-/// Runs `coordinator run` in a child process and waits for it with `wait4`, which also returns
-/// the largest resident set of the child and of every process it waited for (the participants).
-fn run_case(case: &Path, out: &Path, overrides: &[String]) -> Result<RunResult, String> {
-    let exe = std::env::current_exe().map_err(|e| format!("finding the coordinator: {e}"))?;
-    let mut cmd = std::process::Command::new(exe);
-    cmd.arg("run")
-        .arg(case)
-        .arg("--out")
-        .arg(out)
-        .arg("--overwrite")
-        .arg("--quiet")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped());
-    for o in overrides {
-        cmd.arg("--set").arg(o);
-    }
-    let started = Instant::now();
-    let child = cmd
-        .spawn()
-        .map_err(|e| format!("starting coordinator run: {e}"))?;
-    let pid = child.id() as libc::pid_t;
-    let mut stderr = child.stderr;
-    // Read stderr while the child runs so that a full pipe never blocks it.
-    let reader = std::thread::spawn(move || {
-        let mut text = String::new();
-        if let Some(s) = stderr.as_mut() {
-            let _ = std::io::Read::read_to_string(s, &mut text);
-        }
-        text
-    });
-    let mut status: libc::c_int = 0;
-    // SAFETY: an all-zero rusage is a valid value of this plain C struct.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: `pid` is our own child, not yet waited for (the `Child` handle is never waited).
-    let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-    let wall_s = started.elapsed().as_secs_f64();
-    let text = reader.join().unwrap_or_default();
-    if r != pid {
-        return Err(format!(
-            "waiting for coordinator run: {}",
-            std::io::Error::last_os_error()
-        ));
-    }
-    let exit = if libc::WIFEXITED(status) {
-        libc::WEXITSTATUS(status)
-    } else {
-        -1
-    };
-    if exit != 0 {
-        let last = text
-            .lines()
-            .rev()
-            .find(|l| l.contains("error"))
-            .unwrap_or("");
-        eprintln!("  run in {} exited with {exit}: {last}", out.display());
-    }
-    Ok(RunResult {
-        wall_s,
-        // ru_maxrss is in KiB on Linux.
-        peak_rss_mib: usage.ru_maxrss as f64 / 1024.0,
-        exit,
-    })
 }
 
 /// The counts of a run's `summary.json`.
@@ -235,46 +174,67 @@ fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize) -> Point {
         ppe_max: 0.0,
         peak_rss_mib: 0.0,
         status: "ok".into(),
+        outcome: Outcome::Completes,
+        message: String::new(),
+        outcome_accepted: false,
+        criterion: p.sweep.criterion.clone(),
     };
     let run_dir = p.dir.join("run");
     for _ in 0..repeats.max(1) {
-        match run_case(&case, &run_dir, &p.overrides) {
-            Ok(r) if r.exit == 0 => {
+        match run_case(&case, &run_dir, &p.overrides, &p.sweep.env) {
+            Ok(r) => {
+                point.outcome = Outcome::of_exit(r.exit);
+                point.message = r.message;
+                if r.exit != 0 {
+                    point.status = format!("exit {}", r.exit);
+                    break;
+                }
                 point.wall_s.push(r.wall_s);
                 point.peak_rss_mib = point.peak_rss_mib.max(r.peak_rss_mib);
             }
-            Ok(r) => {
-                point.status = format!("run failed (exit {})", r.exit);
-                break;
-            }
             Err(e) => {
                 point.status = e;
+                point.outcome = Outcome::Stops;
                 break;
             }
         }
     }
     read_counts(&run_dir, &mut point);
-    if point.status != "ok" {
+    let names_cause = p
+        .sweep
+        .message
+        .as_ref()
+        .is_none_or(|m| point.message.contains(m.as_str()));
+    point.outcome_accepted = p.sweep.accept.contains(&point.outcome)
+        && (point.outcome == Outcome::Completes || names_cause);
+    if point.outcome != Outcome::Completes {
         return point;
     }
-    let against = match &p.sweep.metric {
+    let second = match &p.sweep.metric {
         Metric::AgainstCase { case, .. } => {
-            let dir = p.dir.join("against");
-            match run_case(&relative(suite_file, case), &dir, &p.overrides) {
-                Ok(r) if r.exit == 0 => Some(dir),
-                Ok(r) => {
-                    point.status = format!("the other case failed (exit {})", r.exit);
-                    return point;
-                }
-                Err(e) => {
-                    point.status = e;
-                    return point;
-                }
-            }
+            Some((relative(suite_file, case), p.dir.join("against")))
         }
+        Metric::RepeatIdentical => Some((case.clone(), p.dir.join("repeat"))),
         _ => None,
     };
-    match metric::evaluate(&p.sweep.metric, &run_dir, against.as_deref()) {
+    if let Some((case, dir)) = &second {
+        match run_case(case, dir, &p.overrides, &p.sweep.env) {
+            Ok(r) if r.exit == 0 => {}
+            Ok(r) => {
+                point.status = format!("the second run failed (exit {}): {}", r.exit, r.message);
+                return point;
+            }
+            Err(e) => {
+                point.status = e;
+                return point;
+            }
+        }
+    }
+    match metric::evaluate(
+        &p.sweep.metric,
+        &run_dir,
+        second.as_ref().map(|s| s.1.as_path()),
+    ) {
         Ok(e) => point.error = e,
         Err(e) => point.status = format!("no error: {e}"),
     }
@@ -301,7 +261,10 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
     let planned = plan(&suite, o);
     // Every variant is checked before the first run starts.
     let mut invalid = false;
-    for p in &planned {
+    for p in planned
+        .iter()
+        .filter(|p| !p.sweep.accept.contains(&Outcome::Refused))
+    {
         let case = relative(o.suite, &p.sweep.case);
         if let Err(errors) = prepare(&case, &p.overrides) {
             invalid = true;
@@ -369,52 +332,27 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
             .map(|n| format!(" --only {n}"))
             .collect::<String>()
     );
-    for sweep in suite.sweeps.iter() {
-        let mine: Vec<&Point> = points.iter().filter(|p| p.sweep == sweep.name).collect();
-        if mine.is_empty() {
-            continue;
-        }
-        let table = report::table(sweep, &mine, &command);
-        println!("## {}\n\n{table}", sweep.title);
-        let png = o.out.join(format!("{}.png", sweep.name));
-        if let Err(e) = report::plot(&png, sweep, &mine) {
-            eprintln!("warning: {e}");
-        }
-        if o.docs {
-            let doc = relative(o.suite, &suite.doc);
-            if let Err(e) = markdown::replace_section(
-                &doc,
-                &format!("bench:{}", sweep.name),
-                &sweep.title,
-                &table,
-            ) {
-                eprintln!("error: {e}");
-                return EXIT_FAILED;
-            }
-            let images = relative(o.suite, &suite.images);
-            let copied = std::fs::create_dir_all(&images)
-                .and_then(|()| std::fs::copy(&png, images.join(format!("{}.png", sweep.name))));
-            if let Err(e) = copied {
-                eprintln!(
-                    "error: copying {} to {}: {e}",
-                    png.display(),
-                    images.display()
-                );
-                return EXIT_FAILED;
-            }
-        }
+    let written = match suite.kind {
+        SuiteKind::ErrorVsTime => write_sweeps(&suite, o, &points, &command),
+        SuiteKind::Stability => write_stability(&suite, o, &points, &command),
+    };
+    if let Err(e) = written {
+        eprintln!("error: {e}");
+        return EXIT_FAILED;
     }
     let failed: Vec<&Point> = points.iter().filter(|p| !p.passes()).collect();
     for p in &failed {
         eprintln!(
-            "{}: {} {} = {}: error {:.4e} exceeds the bound {:.3e} ({})",
+            "{}: {} {} = {}: does not pass: {:?}, error {:.4e} (bound {:.3e}), {} {}",
             if o.quick { "error" } else { "note" },
             p.sweep,
             p.line,
             p.value,
+            p.outcome,
             p.error,
             p.bound,
-            p.status
+            p.status,
+            p.message
         );
     }
     if o.quick && !failed.is_empty() {
@@ -422,4 +360,59 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
     } else {
         EXIT_OK
     }
+}
+
+/// Error-against-time suites: a table and a plot per sweep.
+fn write_sweeps(
+    suite: &Suite,
+    o: &BenchOptions<'_>,
+    points: &[Point],
+    command: &str,
+) -> Result<(), String> {
+    for sweep in &suite.sweeps {
+        let mine: Vec<&Point> = points.iter().filter(|p| p.sweep == sweep.name).collect();
+        if mine.is_empty() {
+            continue;
+        }
+        let table = report::table(sweep, &mine, command);
+        println!("## {}\n\n{table}", sweep.title);
+        let png = o.out.join(format!("{}.png", sweep.name));
+        if let Err(e) = report::plot(&png, sweep, &mine) {
+            eprintln!("warning: {e}");
+        }
+        if o.docs {
+            let doc = relative(o.suite, &suite.doc);
+            markdown::replace_section(
+                &doc,
+                &format!("bench:{}", sweep.name),
+                &sweep.title,
+                &table,
+            )?;
+            let images = relative(o.suite, &suite.images);
+            std::fs::create_dir_all(&images)
+                .and_then(|()| std::fs::copy(&png, images.join(format!("{}.png", sweep.name))))
+                .map_err(|e| format!("copying {} to {}: {e}", png.display(), images.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Stability suites: one table of every scenario.
+fn write_stability(
+    suite: &Suite,
+    o: &BenchOptions<'_>,
+    points: &[Point],
+    command: &str,
+) -> Result<(), String> {
+    let table = report::stability_table(suite, points, command);
+    println!("## {}\n\n{table}", suite.title);
+    if o.docs {
+        markdown::replace_section(
+            &relative(o.suite, &suite.doc),
+            "bench:stability",
+            &suite.title,
+            &table,
+        )?;
+    }
+    Ok(())
 }

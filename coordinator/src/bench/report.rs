@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use super::Point;
-use super::spec::Sweep;
+use super::spec::{Outcome, Suite, Sweep};
 use crate::output::csv::{Cell, CsvFile};
 use crate::output::plots::{Series, line_plot};
 
@@ -98,6 +98,38 @@ pub fn table(sweep: &Sweep, points: &[&Point], command: &str) -> String {
             p.ppe_max,
             p.peak_rss_mib,
             p.status
+        ));
+    }
+    t
+}
+
+/// The table of a stability suite: one row per scenario run (sweep × line × value).
+pub fn stability_table(suite: &Suite, points: &[Point], command: &str) -> String {
+    let mut t = format!("Measured by `{command}` on {}.\n\n", cpu());
+    t.push_str("| scenario | setting | criterion | outcome | measured | bound | wall s | pass |\n|---|---|---|---|---|---|---|---|\n");
+    for p in points {
+        let Some(sweep) = suite.sweeps.iter().find(|s| s.name == p.sweep) else {
+            continue;
+        };
+        let measured = match p.outcome {
+            Outcome::Completes if p.error.is_finite() => format!("{:.3e}", p.error),
+            Outcome::Completes => p.status.clone(),
+            _ => format!("`{}`", p.message.replace('|', "/")),
+        };
+        let setting = if p.line == "default" {
+            format!("{} = {}", sweep.vary, p.value)
+        } else {
+            format!("{}, {} = {}", p.line, sweep.vary, p.value)
+        };
+        t.push_str(&format!(
+            "| {} | {setting} | {} | {:?} | {} | {:.3e} | {:.1} | {} |\n",
+            sweep.title,
+            p.criterion.replace('|', "\\|"),
+            p.outcome,
+            measured,
+            p.bound,
+            p.wall_median_s(),
+            if p.passes() { "yes" } else { "**no**" }
         ));
     }
     t

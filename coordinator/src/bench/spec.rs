@@ -21,9 +21,51 @@ pub struct Suite {
     pub doc: String,
     /// The folder for the plots, relative to the suite file.
     pub images: String,
+    /// `error_vs_time` (default): a table and a log-log plot per sweep; `stability`: one table
+    /// of every scenario (criterion, measured, pass) in the doc's section `bench:<title>`.
+    #[serde(default)]
+    pub kind: SuiteKind,
     /// The sweeps, in order.
     #[serde(rename = "sweep")]
     pub sweeps: Vec<Sweep>,
+}
+
+/// What a suite reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SuiteKind {
+    /// Error against wall time.
+    #[default]
+    ErrorVsTime,
+    /// Scenarios with pass criteria.
+    Stability,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Exit 0: the run completed.
+    Completes,
+    /// Exit 2: the input was refused before anything started.
+    Refused,
+    /// Another non-zero exit: the run stopped with an error.
+    Stops,
+}
+
+impl Outcome {
+    /// The outcome of an exit code.
+    pub fn of_exit(code: i32) -> Outcome {
+        match code {
+            0 => Outcome::Completes,
+            2 => Outcome::Refused,
+            _ => Outcome::Stops,
+        }
+    }
+}
+
+fn completes() -> Vec<Outcome> {
+    vec![Outcome::Completes]
 }
 
 /// One sweep: one case run for every value of one key and every line.
@@ -56,6 +98,19 @@ pub struct Sweep {
     /// The lines (solver options); none: one line "default".
     #[serde(default, rename = "line")]
     pub lines: Vec<Line>,
+    /// The pass criterion in words (for the stability table).
+    #[serde(default)]
+    pub criterion: String,
+    /// The outcomes that pass (default: the run completes with the error within the bound).
+    #[serde(default = "completes")]
+    pub accept: Vec<Outcome>,
+    /// For a refused or stopped run: text its error line must contain to pass (it must name the
+    /// cause).
+    #[serde(default)]
+    pub message: Option<String>,
+    /// Environment of the runs, `NAME=VALUE` (e.g. the test-only fault switch `COSIM_FAULT`).
+    #[serde(default)]
+    pub env: Vec<String>,
 }
 
 /// One line of a sweep's plot: a set of overrides.
@@ -130,6 +185,29 @@ pub enum Metric {
         /// Centred moving-average window applied to both, s.
         smooth_s: f64,
     },
+    /// A statistic of the run's `summary.json` (`stats.<name>.<field>`, field `mean`, `max` or
+    /// `last`): |value − expected| / |expected|, or |value| when nothing is expected.
+    Stat {
+        /// The statistic, e.g. `fluid.volume_m3`.
+        name: String,
+        /// `mean`, `max` or `last`.
+        field: String,
+        /// The reference value.
+        #[serde(default)]
+        expected: Option<f64>,
+    },
+    /// The largest |value| of a member's `forces.csv` column (0 expected: a dry member).
+    MaxAbsForce {
+        /// The member.
+        member: String,
+        /// The column.
+        column: String,
+    },
+    /// The case run twice: the largest relative difference of any number in `forces.csv`,
+    /// `probes.csv` and `coupling.csv` between the two runs (0: bit-identical).
+    RepeatIdentical,
+    /// No error measured: only the outcome counts.
+    Outcome,
 }
 
 impl Suite {
@@ -142,8 +220,14 @@ impl Suite {
             if s.values.is_empty() {
                 return Err(format!("{key}: `values` is empty"));
             }
-            if !(s.bound.is_finite() && s.bound > 0.0) {
-                return Err(format!("{key}: `bound` must be > 0, got {}", s.bound));
+            if !(s.bound.is_finite() && s.bound >= 0.0) {
+                return Err(format!("{key}: `bound` must be >= 0, got {}", s.bound));
+            }
+            if s.accept.is_empty() {
+                return Err(format!("{key}: `accept` is empty"));
+            }
+            if let Some(bad) = s.env.iter().find(|e| !e.contains('=')) {
+                return Err(format!("{key}: `env` entry `{bad}` is not NAME=VALUE"));
             }
             if s.name.is_empty()
                 || !s

@@ -1,0 +1,40 @@
+//! The numerical stability stress suite (`cases/bench/stability.toml`) in its quick mode: the
+//! fast scenarios (a stable and a refused time step, the hydrostatic tank for 1 s, the violent
+//! column, a dry member, a NaN injected into a sample, determinism) each pass their criterion.
+//! The long versions run with the command in the suite file; their table is docs/stability.md.
+
+use integration_tests::{Csv, Scratch, coordinator, repo_root};
+
+#[test]
+fn stability_quick_mode_passes_every_criterion() {
+    let out = Scratch::new("stability-quick");
+    let suite = repo_root().join("cases/bench/stability.toml");
+    let o = coordinator()
+        .arg("bench")
+        .arg(&suite)
+        .arg("--out")
+        .arg(out.path())
+        .arg("--quick")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| scenario"))
+        .collect();
+    assert_eq!(rows.len(), 8, "{stdout}");
+    assert!(rows.iter().all(|r| r.ends_with("| yes |")), "{stdout}");
+    // The refused time step names the limit, the injected NaN the participant and the step.
+    assert!(
+        stdout.contains("exceeds the cfl stability limit"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("fluid participant fluid-proc") && stdout.contains("at step 40"),
+        "{stdout}"
+    );
+    let csv = Csv::read(&out.join("bench.csv"));
+    assert!(csv.text("sweep").iter().any(|s| s == "determinism"));
+}
