@@ -284,6 +284,10 @@ impl CouplingModel {
                     split_normal_axial(&v_rel, &sub.axis).0,
                 );
             }
+            if sample.lambda_min <= self.lambda_surface {
+                // dry by eq. (20): no drag or buoyancy to evaluate
+                continue;
+            }
             let f = sub_member_force(
                 &params,
                 &v_rel,
