@@ -177,19 +177,9 @@ fn main() {
     }
     println!("{table}");
     let doc = root().join("docs/benchmarks.md");
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|c| {
-            c.lines()
-                .find(|l| l.starts_with("model name"))
-                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
-        })
-        .unwrap_or_default();
     let body = format!(
-        "Median of {REPEATS} runs of {STEPS} windows each, measured by `cargo bench -p coordinator --bench coupling_overhead` on {} cores ({cpu}).\n\n{table}",
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(0)
+        "Median of {REPEATS} runs of {STEPS} windows each, measured by `cargo bench -p coordinator --bench coupling_overhead` on {}.\n\n{table}",
+        coordinator::bench::report::cpu()
     );
     match coordinator::bench::markdown::replace_section(
         &doc,

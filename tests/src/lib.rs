@@ -159,6 +159,18 @@ impl Csv {
     }
 }
 
+/// Runs `coordinator bench` on a suite of `cases/bench/` into `out` with extra arguments.
+pub fn bench(suite: &str, out: &Path, args: &[&str]) -> std::process::Output {
+    coordinator()
+        .arg("bench")
+        .arg(repo_root().join("cases/bench").join(suite))
+        .arg("--out")
+        .arg(out)
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 /// Reads `summary.json`.
 pub fn summary(out: &Path) -> serde_json::Value {
     let p = out.join("summary.json");

@@ -2,20 +2,12 @@
 //! `cases/bench/accuracy_cost.toml` that has quick values runs one small point, and each error
 //! stays under the sweep's bound (the bounds are stated with their reasons in the suite file).
 
-use integration_tests::{Csv, Scratch, coordinator, repo_root};
+use integration_tests::{Csv, Scratch, bench};
 
 #[test]
 fn bench_quick_mode_runs_every_sweep_within_its_bounds() {
     let out = Scratch::new("bench-quick");
-    let suite = repo_root().join("cases/bench/accuracy_cost.toml");
-    let o = coordinator()
-        .arg("bench")
-        .arg(&suite)
-        .arg("--out")
-        .arg(out.path())
-        .arg("--quick")
-        .output()
-        .unwrap();
+    let o = bench("accuracy_cost.toml", out.path(), &["--quick"]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{stderr}");
     let csv = Csv::read(&out.join("bench.csv"));
@@ -46,15 +38,11 @@ fn bench_quick_mode_runs_every_sweep_within_its_bounds() {
 #[test]
 fn bench_refuses_an_unknown_sweep() {
     let out = Scratch::new("bench-bad");
-    let suite = repo_root().join("cases/bench/accuracy_cost.toml");
-    let o = coordinator()
-        .arg("bench")
-        .arg(&suite)
-        .arg("--out")
-        .arg(out.path())
-        .args(["--quick", "--only", "fluid_frnt"])
-        .output()
-        .unwrap();
+    let o = bench(
+        "accuracy_cost.toml",
+        out.path(),
+        &["--quick", "--only", "fluid_frnt"],
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no sweep named `fluid_frnt`"));
     assert!(!out.join("bench.csv").exists());

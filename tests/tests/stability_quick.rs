@@ -3,20 +3,12 @@
 //! column, a dry member, a NaN injected into a sample, determinism) each pass their criterion.
 //! The long versions run with the command in the suite file; their table is docs/stability.md.
 
-use integration_tests::{Csv, Scratch, coordinator, repo_root};
+use integration_tests::{Csv, Scratch, bench};
 
 #[test]
 fn stability_quick_mode_passes_every_criterion() {
     let out = Scratch::new("stability-quick");
-    let suite = repo_root().join("cases/bench/stability.toml");
-    let o = coordinator()
-        .arg("bench")
-        .arg(&suite)
-        .arg("--out")
-        .arg(out.path())
-        .arg("--quick")
-        .output()
-        .unwrap();
+    let o = bench("stability.toml", out.path(), &["--quick"]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{stderr}");
     let stdout = String::from_utf8_lossy(&o.stdout);

@@ -56,7 +56,8 @@ pub fn write_csv(path: &Path, points: &[Point]) -> Result<(), String> {
     csv.flush().map_err(e)
 }
 
-fn cpu() -> String {
+/// The machine in words: cores and CPU model.
+pub fn cpu() -> String {
     let model = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|c| {
