@@ -15,9 +15,11 @@
 //!   force is explicit. Forces map to nodes with N1, N2 like eqs. (22)–(23); off-axis spheres add the
 //!   moment o x F, and their linearisation couples the rotations through the same lever arm
 //!   (sphere displacement N1 du1 + N2 du2 - o x (N1 dtheta1 + N2 dtheta2)).
-//! * Pairs that overlap in the initial configuration (neighbouring elements, a post standing on the floor)
-//!   or right after a fracture split are exempt until they separate once. Elements sharing a node never
-//!   interact.
+//! * Element pairs whose spheres overlap or are closer than `exemption_gap_over_radius` r in the initial
+//!   configuration (members meeting at a frame joint: one solid, not two touching bodies) or right after
+//!   a fracture split are exempt until their spheres are farther apart than that gap; walls that a
+//!   sphere overlaps initially (a post standing on the floor) are exempt until it separates once.
+//!   Elements sharing a node never interact.
 
 use crate::model::{Model, State};
 use crate::params::ContactParams;
@@ -52,6 +54,8 @@ pub struct ActiveContact {
     pub normal: Vector3<f64>,
     /// Penetration, m.
     pub penetration_m: f64,
+    /// Radius of the (smaller) sphere of the pair, m.
+    pub radius_m: f64,
     /// Normal stiffness, N/m.
     pub stiffness_n_m: f64,
     /// Normal dashpot, N s/m.
@@ -125,6 +129,12 @@ pub struct ContactSystem {
     walls: Vec<Wall>,
     spheres: Vec<Sphere>,
     keys: Vec<(u64, u32)>,
+    /// Verlet neighbour list: sphere index pairs within reach + skin.
+    neighbours: Vec<(u32, u32)>,
+    /// Sphere centres when the list was built.
+    list_centers: Vec<Vector3<f64>>,
+    /// False after a topology change (fracture split): the list must be rebuilt.
+    list_valid: bool,
     exempt_pairs: HashSet<(usize, usize)>,
     exempt_walls: HashSet<(usize, usize)>,
     seen_pairs: HashSet<(usize, usize)>,
@@ -134,6 +144,11 @@ pub struct ContactSystem {
     pub contacts: Vec<ActiveContact>,
     max_radius: f64,
 }
+
+/// Verlet skin of the neighbour list, in sphere radii: the list is rebuilt when a sphere has moved half of
+/// it. Own choice: 0.5 r keeps the list a few times larger than the contacts while a piece moving at the
+/// design velocity (2 m/s, r = 0.025 m, dt = 5e-4 s) rebuilds it every 6 steps.
+const VERLET_SKIN_OVER_RADIUS: f64 = 0.5;
 
 fn cell_key(c: &Vector3<f64>, h: f64) -> (i64, i64, i64) {
     (
@@ -182,6 +197,9 @@ impl ContactSystem {
             walls,
             spheres: Vec::new(),
             keys: Vec::new(),
+            neighbours: Vec::new(),
+            list_centers: Vec::new(),
+            list_valid: false,
             exempt_pairs: HashSet::new(),
             exempt_walls: HashSet::new(),
             seen_pairs: HashSet::new(),
@@ -249,8 +267,9 @@ impl ContactSystem {
         }
     }
 
-    /// All overlapping (element pair) and (element, wall) combinations of the placed spheres, ignoring
-    /// exemptions; elements sharing a node are skipped.
+    /// All (element pair) combinations whose spheres overlap or are closer than the exemption gap, and
+    /// all overlapping (element, wall) combinations of the placed spheres, ignoring exemptions; elements
+    /// sharing a node are skipped.
     fn overlaps(&mut self, model: &Model) -> (Vec<ElementPair>, Vec<ElementPair>) {
         let mut pairs = BTreeSet::new();
         let mut walls = BTreeSet::new();
@@ -267,21 +286,19 @@ impl ContactSystem {
         (pairs.into_iter().collect(), walls.into_iter().collect())
     }
 
-    /// Calls `f` for every overlapping sphere pair of different, node-disjoint elements.
-    fn for_each_candidate(
-        &mut self,
-        model: &Model,
-        mut f: impl FnMut(&Sphere, &Sphere, f64, Vector3<f64>),
-    ) {
-        if self.spheres.is_empty() {
-            return;
-        }
-        let h = 2.0 * self.max_radius;
+    /// Rebuilds the neighbour list: every sphere pair of different, node-disjoint elements whose
+    /// centres are closer than r_i + r_j + gap min(r) + skin (Verlet list, Verlet 1967; Allen &
+    /// Tildesley, *Computer Simulation of Liquids*, 1987, §5.3), found with a hashed uniform grid.
+    fn build_neighbour_list(&mut self, model: &Model) {
+        let gap = self.params.exemption_gap_over_radius;
+        let skin = VERLET_SKIN_OVER_RADIUS * self.max_radius;
+        let h = (2.0 + gap) * self.max_radius + skin;
         self.keys.clear();
         for (i, s) in self.spheres.iter().enumerate() {
             self.keys.push((hash_key(cell_key(&s.center, h)), i as u32));
         }
         self.keys.sort_unstable();
+        self.neighbours.clear();
         for i in 0..self.spheres.len() {
             let s = self.spheres[i];
             let c = cell_key(&s.center, h);
@@ -294,23 +311,67 @@ impl ContactSystem {
                             if k != key {
                                 break;
                             }
-                            let j = j as usize;
-                            if j <= i {
+                            if j as usize <= i {
                                 continue;
                             }
-                            let t = self.spheres[j];
+                            let t = self.spheres[j as usize];
                             if t.element == s.element || shares_node(model, s.element, t.element) {
                                 continue;
                             }
-                            let d = s.center - t.center;
-                            let dist = d.norm();
-                            let pen = s.radius + t.radius - dist;
-                            if pen > 0.0 && dist > 0.0 {
-                                f(&s, &t, pen, d / dist);
+                            let reach = s.radius + t.radius + gap * s.radius.min(t.radius) + skin;
+                            if (s.center - t.center).norm_squared() < reach * reach {
+                                self.neighbours.push((i as u32, j));
                             }
                         }
                     }
                 }
+            }
+        }
+        // two of the 27 cells may share a hash key: keep each pair once, in a fixed order
+        self.neighbours.sort_unstable();
+        self.neighbours.dedup();
+        self.list_centers.clear();
+        self.list_centers
+            .extend(self.spheres.iter().map(|s| s.center));
+        self.list_valid = true;
+    }
+
+    /// True when the neighbour list still covers every pair in reach: no sphere moved more than half
+    /// the skin since it was built (and the spheres and the topology are the same).
+    fn neighbour_list_valid(&self) -> bool {
+        if !self.list_valid || self.list_centers.len() != self.spheres.len() {
+            return false;
+        }
+        let half_skin = 0.5 * VERLET_SKIN_OVER_RADIUS * self.max_radius;
+        let limit = half_skin * half_skin;
+        self.spheres
+            .iter()
+            .zip(&self.list_centers)
+            .all(|(s, c)| (s.center - c).norm_squared() < limit)
+    }
+
+    /// Calls `f` for every sphere pair of different, node-disjoint elements that overlaps or is closer
+    /// than the exemption gap (`f` gets the penetration, negative for a gap), from the neighbour list
+    /// (rebuilt when needed).
+    fn for_each_candidate(
+        &mut self,
+        model: &Model,
+        mut f: impl FnMut(&Sphere, &Sphere, f64, Vector3<f64>),
+    ) {
+        if self.spheres.is_empty() {
+            return;
+        }
+        if !self.neighbour_list_valid() {
+            self.build_neighbour_list(model);
+        }
+        let gap = self.params.exemption_gap_over_radius;
+        for &(i, j) in &self.neighbours {
+            let (s, t) = (&self.spheres[i as usize], &self.spheres[j as usize]);
+            let d = s.center - t.center;
+            let dist = d.norm();
+            let pen = s.radius + t.radius - dist;
+            if pen > -gap * s.radius.min(t.radius) && dist > 0.0 {
+                f(s, t, pen, d / dist);
             }
         }
     }
@@ -325,6 +386,7 @@ impl ContactSystem {
         others: &[usize],
     ) {
         self.place_spheres(model, state, v);
+        self.list_valid = false;
         let (pairs, _) = self.overlaps(model);
         for (a, b) in pairs {
             if (a == e && others.contains(&b)) || (b == e && others.contains(&a)) {
@@ -363,6 +425,9 @@ impl ContactSystem {
                 self.seen_pairs.insert(key);
                 continue;
             }
+            if pen <= 0.0 {
+                continue;
+            }
             let m_eff = s.mass * t.mass / (s.mass + t.mass);
             let rel = s.velocity - t.velocity;
             let vt = (rel - n * n.dot(&rel)).norm();
@@ -374,6 +439,7 @@ impl ContactSystem {
                 b: Some((t.element, [0.5 * (1.0 - t.xi), 0.5 * (1.0 + t.xi)])),
                 normal: n,
                 penetration_m: pen,
+                radius_m: s.radius.min(t.radius),
                 stiffness_n_m: k,
                 normal_damping: c_n,
                 tangential_damping: c_t,
@@ -401,6 +467,7 @@ impl ContactSystem {
                         b: None,
                         normal: n,
                         penetration_m: pen,
+                        radius_m: s.radius,
                         stiffness_n_m: k,
                         normal_damping: c_n,
                         tangential_damping: c_t,
@@ -532,12 +599,28 @@ impl ContactSystem {
         }
     }
 
-    /// Largest penetration of the active contacts, as a fraction of the contacting sphere radius.
+    /// Largest penetration of the active contacts, m.
     pub fn max_penetration_m(&self) -> f64 {
         self.contacts
             .iter()
             .map(|c| c.penetration_m)
             .fold(0.0, f64::max)
+    }
+
+    /// The active contact with the largest penetration relative to its sphere radius.
+    pub fn deepest_relative(&self) -> Option<&ActiveContact> {
+        self.contacts.iter().max_by(|x, y| {
+            (x.penetration_m / x.radius_m).total_cmp(&(y.penetration_m / y.radius_m))
+        })
+    }
+
+    /// Penalty energy of the active contacts, sum 1/2 k_n delta^2, J (the elastic normal law F_n = k_n
+    /// delta, §4.3).
+    pub fn potential_energy_j(&self) -> f64 {
+        self.contacts
+            .iter()
+            .map(|c| 0.5 * c.stiffness_n_m * c.penetration_m * c.penetration_m)
+            .sum()
     }
 }
 
@@ -571,5 +654,88 @@ mod tests {
         };
         let (pen, n) = p.contact(&Vector3::new(3.0, -2.0, 0.01), 0.05).unwrap();
         assert!((pen - 0.04).abs() < 1e-12 && n == Vector3::z());
+    }
+
+    /// The Verlet neighbour list finds exactly the sphere pairs a brute-force O(n^2) search finds:
+    /// twelve free members (0.05 m square, 4 ASI-Gauss members) laid out in a crossed stack 6 cm apart,
+    /// moved towards each other step by step (the 1 cm gaps close after 28 steps; the list is rebuilt several
+    /// times), compared at every position (the element pairs and the penetrations, to round-off).
+    #[test]
+    fn verlet_neighbour_list_matches_brute_force() {
+        use crate::setup::{Material, MemberDef, RectSection, StructureSetup, Support};
+        let mut setup = StructureSetup::default();
+        for k in 0..12 {
+            let z = 0.06 * k as f64;
+            let (a, b) = if k % 2 == 0 {
+                ([-0.2, 0.01 * k as f64, z], [0.2, 0.01 * k as f64, z])
+            } else {
+                ([0.01 * k as f64, -0.2, z], [0.01 * k as f64, 0.2, z])
+            };
+            setup.members.push(MemberDef {
+                name: "m".into(),
+                start_m: a,
+                end_m: b,
+                section: RectSection {
+                    width_m: 0.05,
+                    depth_m: 0.05,
+                    shear_correction: None,
+                },
+                orientation: None,
+                material: Material::seed_table2(),
+                support_start: Support::Free,
+                support_end: Support::Free,
+                asi_members: Some(4),
+                initial_velocity_m_s: [0.0; 3],
+            });
+        }
+        let (model, mut state, v) = Model::build(&setup).unwrap();
+        let mut cs = ContactSystem::new(&ContactParams::default(), &[], &model, &state, &v);
+        cs.exempt_pairs.clear();
+        let (mut rebuilds, mut touching) = (0, 0);
+        for step in 0..40 {
+            // squeeze the stack: node k moves down by 4 mm per step times its height / 0.66 m, with a
+            // small sideways wobble
+            for (k, n) in state.nodes.iter_mut().enumerate() {
+                let h = n.pos.z / 0.66;
+                n.pos.z -= 0.004 * h;
+                n.pos.x += 1e-4 * ((k + step) as f64).sin();
+            }
+            let before = cs.list_centers.last().copied();
+            cs.detect(&model, &state, &v);
+            if cs.list_centers.last().copied() != before {
+                rebuilds += 1;
+            }
+            let mut fast: Vec<(usize, usize, i64)> = cs
+                .contacts
+                .iter()
+                .filter_map(|c| {
+                    c.b.map(|(eb, _)| (c.a.0, eb, (c.penetration_m * 1e12).round() as i64))
+                })
+                .collect();
+            let mut slow = Vec::new();
+            let sp = &cs.spheres;
+            for i in 0..sp.len() {
+                for j in i + 1..sp.len() {
+                    let (s, t) = (&sp[i], &sp[j]);
+                    if s.element == t.element || shares_node(&model, s.element, t.element) {
+                        continue;
+                    }
+                    let pen = s.radius + t.radius - (s.center - t.center).norm();
+                    if pen > 0.0 {
+                        slow.push((s.element, t.element, (pen * 1e12).round() as i64));
+                    }
+                }
+            }
+            fast.sort_unstable();
+            slow.sort_unstable();
+            assert_eq!(fast, slow, "step {step}");
+            touching += slow.len();
+        }
+        eprintln!("neighbour list rebuilt {rebuilds} times in 40 positions, {touching} contacts");
+        assert!(touching > 0, "the stack must come into contact");
+        assert!(
+            rebuilds >= 2,
+            "the list must have been rebuilt ({rebuilds})"
+        );
     }
 }

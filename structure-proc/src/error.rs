@@ -60,6 +60,57 @@ pub enum StructureError {
         /// Step counter.
         step: u64,
     },
+    /// The time step exceeds a limit the structure enforces (refused before the step is taken).
+    TimeStepTooLarge {
+        /// Which limit (e.g. `contact step delta_max / v_d`) and the parameter that sets its factor.
+        limit: String,
+        /// The requested time step, s.
+        dt_s: f64,
+        /// The largest accepted time step, s.
+        limit_s: f64,
+        /// Step counter at the time of the call.
+        step: u64,
+    },
+    /// A contact penetration exceeded the stop limit: members are passing through each other or a wall.
+    ContactPenetration {
+        /// Element whose sphere penetrates.
+        element_id: u64,
+        /// Penetration, m.
+        penetration_m: f64,
+        /// Radius of the penetrating sphere, m.
+        radius_m: f64,
+        /// Stop limit as a fraction of the radius.
+        limit_over_radius: f64,
+        /// Step counter.
+        step: u64,
+        /// Simulated time at the end of the step, s.
+        time_s: f64,
+    },
+    /// The energy balance grew beyond the stop limit (numerical instability).
+    EnergyGrowth {
+        /// E(t) - E(0) - W_ext(t), J.
+        excess_j: f64,
+        /// The energy scale E(0) + sum |dW_ext|, J.
+        scale_j: f64,
+        /// Allowed excess as a fraction of the scale.
+        limit: f64,
+        /// Step counter.
+        step: u64,
+        /// Simulated time at the end of the step, s.
+        time_s: f64,
+    },
+    /// A nodal rotation increment exceeded the limit: the step is too large for the rotation rate (the
+    /// one-step Newmark update of a fast rotation stretches the members and creates spurious energy).
+    RotationIncrement {
+        /// Largest |d theta| of the step, rad.
+        rotation_rad: f64,
+        /// The limit (`params.rotation_increment_limit_rad`), rad.
+        limit_rad: f64,
+        /// Node with the largest increment.
+        node_id: u64,
+        /// Step counter.
+        step: u64,
+    },
     /// The quasi-static Newton iteration did not converge.
     StaticNonConvergence {
         /// Load factor that was attempted.
@@ -125,6 +176,51 @@ impl fmt::Display for StructureError {
             } => write!(
                 f,
                 "structure step {step}: displacement increment {max_increment_m:.3e} m exceeds the divergence limit {limit_m:.3e} m"
+            ),
+            StructureError::TimeStepTooLarge {
+                limit,
+                dt_s,
+                limit_s,
+                step,
+            } => write!(
+                f,
+                "structure step {step}: dt = {dt_s:.3e} s exceeds the {limit} = {limit_s:.3e} s; \
+                 refused before stepping"
+            ),
+            StructureError::ContactPenetration {
+                element_id,
+                penetration_m,
+                radius_m,
+                limit_over_radius,
+                step,
+                time_s,
+            } => write!(
+                f,
+                "structure step {step} (t = {time_s:.6} s): contact penetration {penetration_m:.3e} m of \
+                 element {element_id} exceeds {limit_over_radius} x sphere radius {radius_m:.3e} m \
+                 (params.contact.max_penetration_over_radius): members pass through each other or a wall"
+            ),
+            StructureError::EnergyGrowth {
+                excess_j,
+                scale_j,
+                limit,
+                step,
+                time_s,
+            } => write!(
+                f,
+                "structure step {step} (t = {time_s:.6} s): energy balance E - E0 - W_ext = {excess_j:.3e} J \
+                 exceeds {limit} x {scale_j:.3e} J (params.energy_growth_limit): unstable"
+            ),
+            StructureError::RotationIncrement {
+                rotation_rad,
+                limit_rad,
+                node_id,
+                step,
+            } => write!(
+                f,
+                "structure step {step}: rotation increment {rotation_rad:.3e} rad at node {node_id} \
+                 exceeds params.rotation_increment_limit_rad = {limit_rad:.3e} rad: the time step is \
+                 too large for this rotation rate; the step was not applied"
             ),
             StructureError::StaticNonConvergence {
                 load_factor,

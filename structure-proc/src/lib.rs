@@ -43,6 +43,7 @@
 #![warn(missing_docs)]
 
 pub mod assembly;
+pub mod balance;
 pub mod contact;
 pub mod element;
 pub mod error;
@@ -60,6 +61,7 @@ pub mod setup;
 pub mod sparse_system;
 pub mod statics;
 pub mod structure;
+pub mod time_step;
 pub mod views;
 
 pub use element::asi_gauss::HingeEnd;
@@ -73,4 +75,7 @@ pub use setup::{
 };
 pub use statics::{CollapseReport, HingeEvent, StaticReport};
 pub use structure::Structure;
-pub use views::{ElementView, Energies, FractureEvent, Segment, StepStats, StructureEvent};
+pub use time_step::TimeStepLimits;
+pub use views::{
+    ElementView, Energies, FractureEvent, Segment, SplitBalance, StepStats, StructureEvent,
+};

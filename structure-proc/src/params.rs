@@ -44,6 +44,45 @@ pub struct AsiGaussParams {
     /// A step whose largest translational increment exceeds this is a divergence error, m.
     /// Default 1.0 m per step (at the seed's dt = 5e-4 s that is 2000 m/s: never physical).
     pub divergence_limit_m: f64,
+    /// A step whose largest nodal rotation increment exceeds this is refused with
+    /// [`crate::StructureError::RotationIncrement`] (state unchanged), rad. The one-step Newmark update
+    /// moves nodes along the tangent of a rotation, so a member rotating by d theta per step is
+    /// stretched by ~ d theta^2 / 2 and gains spurious strain energy. Default 0.05 rad: on a free steel
+    /// bar spinning at 80 rad/s the energy never grew up to 0.037 rad per step and grew by 12 % at
+    /// 0.070 rad (tests/stability.rs `free_spinning_bar_rotation_increment_limit`).
+    pub rotation_increment_limit_rad: f64,
+    /// Check the energy balance after every step and stop with [`crate::StructureError::EnergyGrowth`]
+    /// when it is violated (see `energy_growth_limit`). Default on (the health check of
+    /// `structure-asigauss.md` §3.3, "monitor ... energy balance"); costs one pass over nodes and
+    /// elements per step (measured in `docs/asigauss.md`, "Cost of optional features").
+    pub energy_check: bool,
+    /// Energy-balance stop: the step fails when
+    /// E(t) - E(0) - W_ext(t) > limit * (E(0) + sum |dW_ext|), with E = kinetic + elastic strain +
+    /// contact penalty energy and W_ext the work of the loads (self-weight, prescribed and coupling loads;
+    /// contact forces are internal to E). Newmark (4/9, 5/6), plasticity, fracture (released forces) and
+    /// the contact dashpots only remove energy, so the left side stays <= 0 except for the penalty's
+    /// activation lag: a contact detected at penetration delta_0 <= v_n dt starts with the energy
+    /// 1/2 k_n delta_0^2 <= KE_impact (dt / dt_c)^2 (dt_c = delta_max / v_d, [`crate::time_step`]), i.e. up
+    /// to the impact energy per impact at the contact step limit (measured 0.98 at dt = dt_c, theory
+    /// 0.98: tests/stability.rs `contact_drop_time_step_stress_quarter_to_eight_times_contact_limit`),
+    /// removed again by the restitution dashpot within the contact. Default 1.0; a single-step excess
+    /// above it is not yet a stop (see `energy_growth_steps`), an instability passes it within a few
+    /// steps of exponential growth (measured: the trapezoidal rule on a bar spinning 1.6 rad per step
+    /// is stopped at step 15, `free_spinning_bar_rotation_increment_limit`).
+    pub energy_growth_limit: f64,
+    /// Excesses below this are round-off, never a stop, J (a structure without loads has a zero energy
+    /// scale). Default 1e-9 J: 1e-5 of the strain energy of the seed prism under a 1 N tip load
+    /// (1.1e-4 J).
+    pub energy_growth_floor_j: f64,
+    /// The energy stop fires only after the excess has been above the limit and growing for this many
+    /// consecutive steps. Default 3: an unstable mode grows every step, whereas the start-up overshoot of
+    /// Newmark with delta > 1/2 (Hilber & Hughes 1978, "Collocation, dissipation and 'overshoot' for time
+    /// integration schemes in structural dynamics", EESD 6) is a transient of the first step after a load
+    /// applied at t = 0 (a_0 = M^-1 F on small nodal masses at dt >> 2 / omega_max) that decays from the
+    /// next step on (measured: tests/stability.rs
+    /// `stiff_short_cantilever_tip_impulse_stable_from_quarter_to_four_times_explicit_limit`, 0.42 of the
+    /// work at dt = 5e-4 s and 72x at dt = 5e-3 s in step 1, then decaying to the static solution).
+    pub energy_growth_steps: usize,
 }
 
 impl Default for AsiGaussParams {
@@ -61,6 +100,11 @@ impl Default for AsiGaussParams {
             contact: ContactParams::default(),
             joint_merge_tolerance_m: 1e-6,
             divergence_limit_m: 1.0,
+            rotation_increment_limit_rad: 0.05,
+            energy_check: true,
+            energy_growth_limit: 1.0,
+            energy_growth_floor_j: 1e-9,
+            energy_growth_steps: 3,
         }
     }
 }
@@ -118,6 +162,25 @@ pub struct ContactParams {
     /// Spheres across the smaller side of the section (1 = one inscribed sphere; 3 gives corners as in §4.3
     /// "3x3 grid"). Default 1.
     pub spheres_across: usize,
+    /// Element pairs closer than this gap (in sphere radii) in the initial configuration or right after a
+    /// split are exempt from contact until they are farther apart (own choice; the seed's contact model
+    /// is not public). Default 0.5: without a gap, the spheres of members meeting at a frame joint that
+    /// start exactly touching (or a hair apart) come into contact with each other as the frame deforms:
+    /// measured 290 such contacts at the end of the 102-member benchmark frame run
+    /// (`benches/feature_cost.rs`, row "exemption gap 0"), none with 0.5.
+    pub exemption_gap_over_radius: f64,
+    /// Largest accepted time step as a multiple of the contact step limit delta_max / v_d
+    /// ([`crate::time_step`]: the step in which a sphere at the design velocity penetrates the allowed
+    /// depth before the contact is detected). A larger dt is refused with
+    /// [`crate::StructureError::TimeStepTooLarge`]. Default 1.0: at dt_c the penalty's activation lag
+    /// already adds up to the impact energy for one contact step and the penetration reaches 1.4
+    /// delta_max; at 2x, 4x it adds 4x, 16x (measured, `docs/asigauss.md` "Stability stress tests"). The
+    /// seed's dt = 5e-4 s with its 0.05 m members is 0.8 dt_c.
+    pub max_dt_over_contact_limit: f64,
+    /// A step that leaves a contact penetration above this fraction of the sphere radius stops with
+    /// [`crate::StructureError::ContactPenetration`] (beyond half a sphere, two spheres can pass each
+    /// other within a few more steps and a box wall may push through the far face). Default 0.5.
+    pub max_penetration_over_radius: f64,
 }
 
 impl Default for ContactParams {
@@ -133,6 +196,9 @@ impl Default for ContactParams {
             design_impact_velocity_m_s: 2.0,
             sphere_spacing_over_radius: 0.5,
             spheres_across: 1,
+            exemption_gap_over_radius: 0.5,
+            max_dt_over_contact_limit: 1.0,
+            max_penetration_over_radius: 0.5,
         }
     }
 }

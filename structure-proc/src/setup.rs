@@ -349,6 +349,37 @@ impl StructureSetup {
             "params.contact.sphere_spacing_over_radius".into(),
             c.sphere_spacing_over_radius,
         )?;
+        if !(c.exemption_gap_over_radius.is_finite() && c.exemption_gap_over_radius >= 0.0) {
+            return Err(setup_error(
+                "params.contact.exemption_gap_over_radius",
+                c.exemption_gap_over_radius,
+                "must be finite and >= 0",
+            ));
+        }
+        positive(
+            "params.contact.max_dt_over_contact_limit".into(),
+            c.max_dt_over_contact_limit,
+        )?;
+        positive(
+            "params.contact.max_penetration_over_radius".into(),
+            c.max_penetration_over_radius,
+        )?;
+        positive(
+            "params.rotation_increment_limit_rad".into(),
+            p.rotation_increment_limit_rad,
+        )?;
+        positive("params.energy_growth_limit".into(), p.energy_growth_limit)?;
+        positive(
+            "params.energy_growth_floor_j".into(),
+            p.energy_growth_floor_j,
+        )?;
+        if p.energy_growth_steps == 0 {
+            return Err(setup_error(
+                "params.energy_growth_steps",
+                0,
+                "must be at least 1",
+            ));
+        }
         if c.spheres_across == 0 {
             return Err(setup_error(
                 "params.contact.spheres_across",

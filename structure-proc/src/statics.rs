@@ -185,6 +185,7 @@ impl Structure {
         self.v.iter_mut().for_each(|x| *x = 0.0);
         self.a.iter_mut().for_each(|x| *x = 0.0);
         self.refresh_element_matrices();
+        self.rebase_energy();
         Ok(StaticReport {
             load_factor,
             iterations,
@@ -251,6 +252,7 @@ impl Structure {
                     if !new.is_empty() && inc > params.min_increment {
                         self.state = snapshot;
                         self.refresh_element_matrices();
+                        self.rebase_energy();
                         inc *= 0.5;
                         continue;
                     }

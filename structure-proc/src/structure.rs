@@ -17,7 +17,8 @@ use crate::newmark::NewmarkCoefficients;
 use crate::params::AsiGaussParams;
 use crate::setup::{PointLoad, PrescribedLoad, StructureSetup};
 use crate::sparse_system::SparseSystem;
-use crate::views::{ElementView, Energies, FractureEvent, Segment, StepStats, StructureEvent};
+use crate::time_step;
+use crate::views::{ElementView, FractureEvent, Segment, SplitBalance, StepStats, StructureEvent};
 use nalgebra::{Matrix3, Vector3};
 use std::collections::{BTreeSet, HashMap};
 use std::time::Instant;
@@ -51,9 +52,20 @@ pub struct Structure {
     pub(crate) rot_inertia: Vec<Matrix3<f64>>,
     pub(crate) scratch: UpdateScratch,
     events: Vec<StructureEvent>,
-    contact: Option<ContactSystem>,
-    external_work_j: f64,
-    element_index: HashMap<u64, usize>,
+    pub(crate) contact: Option<ContactSystem>,
+    /// Contact forces of the current state (6 per node; empty without contact).
+    f_contact: Vec<f64>,
+    /// Contact step limit delta_max / v_d, s ([`crate::time_step`]); `None` without contact.
+    contact_dt_s: Option<f64>,
+    pub(crate) external_work_j: f64,
+    pub(crate) absolute_work_j: f64,
+    /// Mechanical energy of the initial state (reference of the energy-balance check), J.
+    pub(crate) initial_energy_j: f64,
+    /// Energy-balance excess after the previous step, J.
+    pub(crate) previous_excess_j: f64,
+    /// Consecutive steps with a growing excess above the limit.
+    pub(crate) energy_growth_count: usize,
+    pub(crate) element_index: HashMap<u64, usize>,
 }
 
 fn finite(v: &[f64]) -> bool {
@@ -77,6 +89,14 @@ impl Structure {
             setup.params.contact.enabled.then(|| {
                 ContactSystem::new(&setup.params.contact, &setup.walls, &model, &state, &v)
             });
+        let contact_dt_s = contact.as_ref().and_then(|_| {
+            time_step::limits(&model, std::iter::empty(), Some(&setup.params.contact)).contact_dt_s
+        });
+        let f_contact = if contact.is_some() {
+            vec![0.0; n]
+        } else {
+            Vec::new()
+        };
         let element_index = model
             .elements
             .iter()
@@ -109,7 +129,13 @@ impl Structure {
             scratch: UpdateScratch::default(),
             events: Vec::new(),
             contact,
+            f_contact,
+            contact_dt_s,
             external_work_j: 0.0,
+            absolute_work_j: 0.0,
+            initial_energy_j: 0.0,
+            previous_excess_j: 0.0,
+            energy_growth_count: 0,
             element_index,
         };
         s.refresh_element_matrices();
@@ -119,6 +145,7 @@ impl Structure {
         s.external_forces(0.0, &[])?;
         s.f_prev.copy_from_slice(&s.f_ext);
         s.initial_acceleration();
+        s.initial_energy_j = s.energies().mechanical_j();
         Ok(s)
     }
 
@@ -144,13 +171,14 @@ impl Structure {
                 self.a[i] = if node.fixed[d] || node.mass <= 0.0 {
                     0.0
                 } else {
-                    (self.f_ext[i] - self.r_int[i]) / node.mass
+                    (self.f_ext[i] + self.contact_force(i) - self.r_int[i]) / node.mass
                 };
             }
             let mut j = self.rot_inertia[k];
             let mut rhs = Vector3::zeros();
             for d in 0..3 {
-                rhs[d] = self.f_ext[6 * k + 3 + d] - self.r_int[6 * k + 3 + d];
+                let i = 6 * k + 3 + d;
+                rhs[d] = self.f_ext[i] + self.contact_force(i) - self.r_int[i];
                 if node.fixed[3 + d] {
                     for c in 0..3 {
                         j[(d, c)] = 0.0;
@@ -170,8 +198,13 @@ impl Structure {
         }
     }
 
-    /// External forces at time `t_s` into `f_ext`: self-weight, prescribed loads, coupling point loads
-    /// (eqs. (22)–(23)) and the explicit contact forces of the current state.
+    /// Contact force on DOF `i` (0 without contact).
+    fn contact_force(&self, i: usize) -> f64 {
+        self.f_contact.get(i).copied().unwrap_or(0.0)
+    }
+
+    /// External forces at time `t_s` into `f_ext`: self-weight, prescribed loads and coupling point
+    /// loads (eqs. (22)–(23)); the explicit contact forces of the current state go to `f_contact`.
     fn external_forces(&mut self, t_s: f64, loads: &[PointLoad]) -> Result<(), StructureError> {
         self.f_ext.iter_mut().for_each(|x| *x = 0.0);
         add_gravity(&self.model, &self.gravity, &mut self.f_ext);
@@ -204,7 +237,8 @@ impl Structure {
             add_point_force(&self.model, e, l.xi, &l.force_n, &mut self.f_ext);
         }
         if let Some(c) = self.contact.as_ref() {
-            c.add_forces(&self.model, &mut self.f_ext);
+            self.f_contact.iter_mut().for_each(|x| *x = 0.0);
+            c.add_forces(&self.model, &mut self.f_contact);
         }
         Ok(())
     }
@@ -270,6 +304,7 @@ impl Structure {
                 step: self.step,
             });
         }
+        self.check_time_step(dt)?;
         let t1 = self.time_s + dt;
         self.external_forces(t1, loads)?;
         let nm = NewmarkCoefficients::new(self.params.newmark_beta, self.params.newmark_delta, dt);
@@ -308,6 +343,9 @@ impl Structure {
         for i in 0..self.rhs.len() {
             self.rhs[i] = self.f_ext[i] - self.r_int[i];
             self.work[i] = nm.mass_rhs(self.v[i], self.a[i]);
+        }
+        for (r, f) in self.rhs.iter_mut().zip(&self.f_contact) {
+            *r += f;
         }
         let mut rhs = std::mem::take(&mut self.rhs);
         let mut work = std::mem::take(&mut self.work);
@@ -371,6 +409,20 @@ impl Structure {
                 step: self.step + 1,
             });
         }
+        let (max_rot, rot_node) = (0..self.model.nodes.len())
+            .map(|k| {
+                let r = Vector3::new(self.du[6 * k + 3], self.du[6 * k + 4], self.du[6 * k + 5]);
+                (r.norm(), k)
+            })
+            .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+        if max_rot > self.params.rotation_increment_limit_rad {
+            return Err(StructureError::RotationIncrement {
+                rotation_rad: max_rot,
+                limit_rad: self.params.rotation_increment_limit_rad,
+                node_id: self.model.nodes[rot_node].id,
+                step: self.step + 1,
+            });
+        }
 
         // --- Newmark update (15')-(16'), state update, internal forces, hinges, fracture
         let t_upd = Instant::now();
@@ -386,11 +438,16 @@ impl Structure {
             self.a[i] = a_new;
             self.v[i] = v_new;
         }
+        // work of the loads with the Newmark weights: the velocity update (16') applies the impulse
+        // dt [(1 - delta) a_n + delta a_n+1], i.e. the load (1 - delta) F_n + delta F_n+1 over the step
+        // (trapezoidal for delta = 1/2); with it a load that jumps inside a step is not under-counted
+        let (w0, w1) = (1.0 - self.params.newmark_delta, self.params.newmark_delta);
         let mut w = 0.0;
         for i in 0..self.du.len() {
-            w += 0.5 * (self.f_prev[i] + self.f_ext[i]) * self.du[i];
+            w += (w0 * self.f_prev[i] + w1 * self.f_ext[i]) * self.du[i];
         }
         self.external_work_j += w;
+        self.absolute_work_j += w.abs();
         self.f_prev.copy_from_slice(&self.f_ext);
         self.next.clone_from(&self.state);
         let changes = advance(
@@ -422,6 +479,10 @@ impl Structure {
             None => 0,
         };
         let contact_s = t_con.elapsed().as_secs_f64();
+        self.check_penetration()?;
+        if self.params.energy_check {
+            self.check_energy_balance()?;
+        }
         Ok(StepStats {
             step: self.step,
             time_s: self.time_s,
@@ -446,6 +507,7 @@ impl Structure {
             fractures,
             active_contacts: active,
             max_increment_m: max_inc,
+            max_rotation_increment_rad: max_rot,
         })
     }
 
@@ -475,6 +537,7 @@ impl Structure {
                 .filter(|&k| k != e && self.model.elements[k].nodes.contains(&node))
                 .collect();
             let position = self.state.nodes[node].pos;
+            let before = self.totals();
             let split = split_element(
                 &mut self.model,
                 &mut self.state,
@@ -486,6 +549,7 @@ impl Structure {
             if let (Some(_), Some(c)) = (split, self.contact.as_mut()) {
                 c.exempt_after_split(&self.model, &self.state, &self.v, e, &others);
             }
+            let after = self.totals();
             let el = &self.model.elements[e];
             self.events.push(StructureEvent::Fracture(FractureEvent {
                 time_s: self.time_s,
@@ -498,6 +562,11 @@ impl Structure {
                 position_m: position.into(),
                 ratios,
                 criterion: f,
+                balance: SplitBalance {
+                    mass_kg: [before.0, after.0],
+                    linear_momentum: [before.1, after.1],
+                    angular_momentum: [before.2, after.2],
+                },
             }));
         }
         if !hits.is_empty() {
@@ -511,6 +580,9 @@ impl Structure {
                 &mut self.work,
             ] {
                 buf.resize(n, 0.0);
+            }
+            if self.contact.is_some() {
+                self.f_contact.resize(n, 0.0);
             }
             self.next = self.state.clone();
             self.pattern_dirty = true;
@@ -554,7 +626,7 @@ impl Structure {
         self.model.nodes.len()
     }
 
-    fn node_vec(v: &[f64], k: usize) -> [f64; 3] {
+    pub(crate) fn node_vec(v: &[f64], k: usize) -> [f64; 3] {
         [v[6 * k], v[6 * k + 1], v[6 * k + 2]]
     }
 
@@ -660,72 +732,9 @@ impl Structure {
         }))
     }
 
-    /// Total mass, kg.
-    pub fn total_mass_kg(&self) -> f64 {
-        self.model.nodes.iter().map(|n| n.mass).sum()
-    }
-
-    /// Total linear momentum sum m v, kg m/s.
-    pub fn linear_momentum(&self) -> [f64; 3] {
-        let mut p = [0.0; 3];
-        for (k, n) in self.model.nodes.iter().enumerate() {
-            for (d, pd) in p.iter_mut().enumerate() {
-                *pd += n.mass * self.v[6 * k + d];
-            }
-        }
-        p
-    }
-
-    /// Centre of mass, its velocity and the mass of the nodes carried by the given elements (each node
-    /// counted once): pass the element ids of one piece to follow it after a fracture.
-    pub fn centre_of_mass(
-        &self,
-        elements: &[u64],
-    ) -> Result<([f64; 3], [f64; 3], f64), StructureError> {
-        let mut seen = BTreeSet::new();
-        for id in elements {
-            let e = *self
-                .element_index
-                .get(id)
-                .ok_or(StructureError::UnknownElement {
-                    element_id: *id,
-                    step: self.step,
-                })?;
-            seen.extend(self.model.elements[e].nodes);
-        }
-        let (mut m, mut x, mut v) = (0.0, Vector3::zeros(), Vector3::zeros());
-        for k in seen {
-            let mk = self.model.nodes[k].mass;
-            m += mk;
-            x += self.state.nodes[k].pos * mk;
-            v += Vector3::from(Self::node_vec(&self.v, k)) * mk;
-        }
-        Ok(((x / m).into(), (v / m).into(), m))
-    }
-
-    /// Kinetic and elastic strain energy, and the accumulated external work.
-    pub fn energies(&self) -> Energies {
-        let mut kinetic = 0.0;
-        for (k, n) in self.model.nodes.iter().enumerate() {
-            let vt = Vector3::from(Self::node_vec(&self.v, k));
-            let w = Vector3::new(self.v[6 * k + 3], self.v[6 * k + 4], self.v[6 * k + 5]);
-            kinetic += 0.5 * n.mass * vt.norm_squared() + 0.5 * w.dot(&(self.rot_inertia[k] * w));
-        }
-        let mut strain = 0.0;
-        for (e, el) in self.model.elements.iter().enumerate() {
-            let d = self.model.members[el.member].section.elastic_d();
-            let st = &self.state.elems[e];
-            strain += 0.5
-                * st.length
-                * (0..6)
-                    .map(|k| st.sigma[k] * st.sigma[k] / d[k])
-                    .sum::<f64>();
-        }
-        Energies {
-            kinetic_j: kinetic,
-            strain_j: strain,
-            external_work_j: self.external_work_j,
-        }
+    /// Contact step limit delta_max / v_d, s (`None` without contact).
+    pub(crate) fn contact_dt_s(&self) -> Option<f64> {
+        self.contact_dt_s
     }
 
     /// Largest contact penetration of the current state, m (0 without contact).

@@ -86,6 +86,20 @@ pub struct FractureEvent {
     pub ratios: [f64; 5],
     /// Left-hand side of eq. (17) (>= 1).
     pub criterion: f64,
+    /// Mass and momenta of the whole structure just before and just after this split
+    /// (`structure-asigauss.md` §4.2 step 3: unchanged up to round-off).
+    pub balance: SplitBalance,
+}
+
+/// Totals of the whole structure before (index 0) and after (index 1) one fracture split.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SplitBalance {
+    /// Total mass, kg.
+    pub mass_kg: [f64; 2],
+    /// Linear momentum sum m v, kg m/s.
+    pub linear_momentum: [[f64; 3]; 2],
+    /// Angular momentum about the origin, sum (x x m v + J omega), kg m^2/s.
+    pub angular_momentum: [[f64; 3]; 2],
 }
 
 /// Cost and state summary of one step.
@@ -127,6 +141,8 @@ pub struct StepStats {
     pub active_contacts: usize,
     /// Largest translational increment, m.
     pub max_increment_m: f64,
+    /// Largest nodal rotation increment |d theta|, rad.
+    pub max_rotation_increment_rad: f64,
 }
 
 /// Energies for health checks, J.
@@ -136,6 +152,19 @@ pub struct Energies {
     pub kinetic_j: f64,
     /// Elastic strain energy stored in the elements, sum 1/2 l sigma^T D^-1 sigma.
     pub strain_j: f64,
-    /// Work of the external forces (self-weight, prescribed, point and contact loads), trapezoidal.
+    /// Penalty energy of the active contacts, sum 1/2 k_n delta^2 (0 without contact).
+    pub contact_j: f64,
+    /// Work of the external forces (self-weight, prescribed and coupling point loads; not the contact
+    /// forces, whose elastic part is `contact_j`), trapezoidal.
     pub external_work_j: f64,
+    /// Sum over steps of |work of the external forces in the step|, J: the energy scale of the
+    /// energy-balance check.
+    pub absolute_work_j: f64,
+}
+
+impl Energies {
+    /// Kinetic + strain + contact energy, J.
+    pub fn mechanical_j(&self) -> f64 {
+        self.kinetic_j + self.strain_j + self.contact_j
+    }
 }

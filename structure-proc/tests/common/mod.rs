@@ -85,3 +85,64 @@ pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
+
+/// Column grid n x n, `storeys` storeys of 0.3 m, bays 0.3 m, 0.05 m square seed members with the given
+/// yield stress, columns fixed at the floor, lateral loads at column mid-heights ramped over 0.02 s.
+pub fn frame(n: usize, storeys: usize, yield_pa: Option<f64>, asi: usize) -> StructureSetup {
+    let mut mat = Material::seed_table2();
+    mat.yield_stress_pa = yield_pa;
+    let p = |i: usize, j: usize, k: usize| [0.3 * i as f64, 0.3 * j as f64, 0.3 * k as f64];
+    let mut members = Vec::new();
+    let mut loads = Vec::new();
+    for k in 0..storeys {
+        for i in 0..n {
+            for j in 0..n {
+                let base = if k == 0 {
+                    Support::Fixed
+                } else {
+                    Support::Free
+                };
+                loads.push(PrescribedLoad {
+                    member: members.len(),
+                    eta: 0.5,
+                    force_n: [2.0, 1.0, 0.0],
+                    history: LoadHistory::LinearRamp { ramp_time_s: 0.02 },
+                });
+                members.push(member(
+                    "c",
+                    p(i, j, k),
+                    p(i, j, k + 1),
+                    (0.05, 0.05),
+                    mat.clone(),
+                    (base, Support::Free),
+                    asi,
+                ));
+                if i + 1 < n {
+                    members.push(member(
+                        "bx",
+                        p(i, j, k + 1),
+                        p(i + 1, j, k + 1),
+                        (0.05, 0.05),
+                        mat.clone(),
+                        (Support::Free, Support::Free),
+                        asi,
+                    ));
+                }
+                if j + 1 < n {
+                    members.push(member(
+                        "by",
+                        p(i, j, k + 1),
+                        p(i, j + 1, k + 1),
+                        (0.05, 0.05),
+                        mat.clone(),
+                        (Support::Free, Support::Free),
+                        asi,
+                    ));
+                }
+            }
+        }
+    }
+    let mut st = setup(members, loads);
+    st.gravity_m_s2 = [0.0, 0.0, -9.8];
+    st
+}
