@@ -61,6 +61,7 @@ pub mod setup;
 pub mod sparse_system;
 pub mod statics;
 pub mod structure;
+pub mod substep;
 pub mod time_step;
 pub mod views;
 
@@ -75,6 +76,7 @@ pub use setup::{
 };
 pub use statics::{CollapseReport, HingeEvent, StaticReport};
 pub use structure::Structure;
+pub use substep::WindowStats;
 pub use time_step::TimeStepLimits;
 pub use views::{
     ElementView, Energies, FractureEvent, Segment, SplitBalance, StepStats, StructureEvent,

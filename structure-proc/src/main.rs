@@ -183,10 +183,20 @@ impl StructureSolver for AsiGaussParticipant {
     const NAME: &'static str = "structure-proc (ASI-Gauss)";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
 
+    /// Builds the model and checks the case's time step against the limits the structure
+    /// computes up front (contact time scale), so that a run it would refuse at its first step
+    /// is refused before anything starts.
     fn check(case: &Case, _case_dir: &Path) -> Vec<CheckError> {
-        match setup_of(case) {
-            Ok(_) => Vec::new(),
-            Err(e) => vec![e],
+        let setup = match setup_of(case) {
+            Ok(s) => s,
+            Err(e) => return vec![e],
+        };
+        match Structure::new(setup) {
+            Err(e) => vec![CheckError::new("structure", e.to_string())],
+            Ok(s) => match s.check_time_step(case.run.dt_s) {
+                Ok(()) => Vec::new(),
+                Err(e) => vec![CheckError::new("run.dt_s", e.to_string())],
+            },
         }
     }
 
@@ -266,10 +276,13 @@ impl StructureSolver for AsiGaussParticipant {
                 force_n: l.force_n,
             })
             .collect();
-        let stats = self
+        // A window whose step would rotate a node by more than the limit is advanced in halved
+        // steps (up to 1/64 of the window; structure-proc/src/substep.rs).
+        let window_stats = self
             .structure
-            .step(window.dt_s, &loads)
+            .step_subdivided(window.dt_s, &loads, 6)
             .map_err(numerical)?;
+        let stats = &window_stats.last;
         let events = self
             .structure
             .take_events()
@@ -305,6 +318,11 @@ impl StructureSolver for AsiGaussParticipant {
             ("fractures".into(), stats.fractures as f64),
             ("active_contacts".into(), stats.active_contacts as f64),
             ("max_increment_m".into(), stats.max_increment_m),
+            (
+                "max_rotation_increment_rad".into(),
+                stats.max_rotation_increment_rad,
+            ),
+            ("steps_in_window".into(), f64::from(window_stats.steps)),
         ];
         Ok(StepReport { stats, events })
     }

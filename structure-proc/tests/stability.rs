@@ -600,6 +600,17 @@ fn spin(
     t_end: f64,
     params: impl Fn(&mut AsiGaussParams),
 ) -> Result<(f64, f64, f64, f64), StructureError> {
+    spin_with(tip_speed, dt, t_end, params, |s, dt| s.step(dt, &[]))
+}
+
+/// As [`spin`], with the stepping of one window given.
+fn spin_with(
+    tip_speed: f64,
+    dt: f64,
+    t_end: f64,
+    params: impl Fn(&mut AsiGaussParams),
+    step: impl Fn(&mut Structure, f64) -> Result<StepStats, StructureError>,
+) -> Result<(f64, f64, f64, f64), StructureError> {
     let mut a = member(
         "a",
         [-0.5, 0.0, 0.0],
@@ -627,7 +638,7 @@ fn spin(
     let h0 = s.angular_momentum()[2];
     let (mut emax, mut rot): (f64, f64) = (0.0, 0.0);
     while s.time_s() < t_end - 1e-12 {
-        let stats = s.step(dt, &[])?;
+        let stats = step(&mut s, dt)?;
         emax = emax.max(s.energies().mechanical_j() / e0);
         rot = rot.max(stats.max_rotation_increment_rad);
     }
@@ -746,4 +757,33 @@ fn free_rigid_spin_angular_momentum_seed_material_and_steel_under_refinement() {
     let (e, h_fine) = rigid_spin(steel(None), 1e-4).unwrap();
     eprintln!("rigid spin, steel, dt 1e-4: E_end/E0 {e:.4}, H_end/H0 {h_fine:.4}");
     assert!(h_fine > 0.95 && h_fine > h);
+}
+
+/// The windows that `free_spinning_bar_rotation_increment_limit` refuses at dt = 5e-4 and 1e-3 s
+/// (80 rad/s, 0.04–0.08 rad per step) run with `Structure::step_subdivided`: each window is
+/// covered in halved steps whose rotation increments stay under the 0.05 rad limit, and the energy
+/// never exceeds its initial value (the same bound as the fine fixed-step runs).
+#[test]
+fn free_spinning_bar_windows_subdivided_under_the_rotation_limit() {
+    for dt in [5e-4, 1e-3] {
+        let steps = std::cell::Cell::new(0u32);
+        let (emax, e_end, _, rot) = spin_with(
+            20.0,
+            dt,
+            0.2,
+            |_| {},
+            |s, dt| {
+                let w = s.step_subdivided(dt, &[], 6)?;
+                steps.set(steps.get().max(w.steps));
+                Ok(w.last)
+            },
+        )
+        .unwrap();
+        eprintln!(
+            "spin 80 rad/s, windows of {dt:e} s subdivided: up to {} steps a window, max E/E0 {emax:.4}, E_end/E0 {e_end:.4}, largest increment {rot:.4} rad",
+            steps.get()
+        );
+        assert!(steps.get() >= 2, "the window was not subdivided");
+        assert!(rot <= 0.05 && emax <= 1.0);
+    }
 }

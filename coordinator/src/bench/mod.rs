@@ -258,6 +258,16 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
         eprintln!("error: {}: no sweep named `{unknown}`", o.suite.display());
         return EXIT_INVALID;
     }
+    if suite.kind == SuiteKind::Stability
+        && o.docs
+        && (!o.only.is_empty() || o.max_values.is_some())
+    {
+        eprintln!(
+            "error: {}: --docs rewrites the whole stability table: run it without --only and --max-values",
+            o.suite.display()
+        );
+        return EXIT_INVALID;
+    }
     let planned = plan(&suite, o);
     // Every variant is checked before the first run starts.
     let mut invalid = false;
