@@ -158,7 +158,12 @@ fn plan<'a>(suite: &'a Suite, o: &BenchOptions<'_>) -> Vec<Planned<'a>> {
 }
 
 /// Runs one planned point.
-fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize) -> Point {
+/// Runs of the benchmark so far: (case, overrides, environment) → the output folder and the
+/// point measured there. Two sweeps of a suite that run the same case with the same settings
+/// (two criteria on one long run) share the run.
+type RunCache = Vec<(String, PathBuf, Point)>;
+
+fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize, cache: &mut RunCache) -> Point {
     let case = relative(suite_file, &p.sweep.case);
     let mut point = Point {
         sweep: p.sweep.name.clone(),
@@ -179,8 +184,20 @@ fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize) -> Point {
         outcome_accepted: false,
         criterion: p.sweep.criterion.clone(),
     };
-    let run_dir = p.dir.join("run");
-    for _ in 0..repeats.max(1) {
+    let key = format!("{}|{:?}|{:?}", case.display(), p.overrides, p.sweep.env);
+    let cached = cache.iter().find(|(k, ..)| *k == key);
+    let run_dir = match cached {
+        Some((_, dir, done)) => {
+            point.wall_s = done.wall_s.clone();
+            point.peak_rss_mib = done.peak_rss_mib;
+            point.outcome = done.outcome;
+            point.message = done.message.clone();
+            point.status = done.status.clone();
+            dir.clone()
+        }
+        None => p.dir.join("run"),
+    };
+    for _ in 0..if cached.is_some() { 0 } else { repeats.max(1) } {
         match run_case(&case, &run_dir, &p.overrides, &p.sweep.env) {
             Ok(r) => {
                 point.outcome = Outcome::of_exit(r.exit);
@@ -200,6 +217,9 @@ fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize) -> Point {
         }
     }
     read_counts(&run_dir, &mut point);
+    if cached.is_none() {
+        cache.push((key, run_dir.clone(), point.clone()));
+    }
     let names_cause = p
         .sweep
         .message
@@ -303,6 +323,7 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
     }
     let repeats = if o.quick { 1 } else { o.repeats.max(1) };
     let mut points = Vec::new();
+    let mut cache = RunCache::new();
     for (i, p) in planned.iter().enumerate() {
         eprintln!(
             "[{}/{}] {}: {} {} = {} ({} run{})",
@@ -315,7 +336,7 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
             repeats,
             if repeats == 1 { "" } else { "s" }
         );
-        let point = measure(o.suite, p, repeats);
+        let point = measure(o.suite, p, repeats, &mut cache);
         eprintln!(
             "  error {:.4e} (bound {:.3e}), wall {:.2} s, peak {:.0} MiB, {}",
             point.error,

@@ -3,6 +3,23 @@
 use std::path::Path;
 use std::time::Instant;
 
+/// This coordinator's executable. When it was rebuilt while a long benchmark runs, Linux names
+/// the running (replaced) file `… (deleted)`: the runs then use the new file at the same path.
+fn coordinator_exe() -> Result<std::path::PathBuf, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("finding the coordinator: {e}"))?;
+    if exe.exists() {
+        return Ok(exe);
+    }
+    let text = exe.to_string_lossy();
+    match text.strip_suffix(" (deleted)") {
+        Some(original) if Path::new(original).exists() => Ok(original.into()),
+        _ => Err(format!(
+            "the coordinator executable {} is gone",
+            exe.display()
+        )),
+    }
+}
+
 /// What one `coordinator run` process gave.
 pub struct RunResult {
     /// Process start to exit, s.
@@ -23,7 +40,7 @@ pub fn run_case(
     overrides: &[String],
     env: &[String],
 ) -> Result<RunResult, String> {
-    let exe = std::env::current_exe().map_err(|e| format!("finding the coordinator: {e}"))?;
+    let exe = coordinator_exe()?;
     let mut cmd = std::process::Command::new(exe);
     cmd.arg("run")
         .arg(case)
