@@ -157,12 +157,12 @@ fn plan<'a>(suite: &'a Suite, o: &BenchOptions<'_>) -> Vec<Planned<'a>> {
     out
 }
 
-/// Runs one planned point.
 /// Runs of the benchmark so far: (case, overrides, environment) → the output folder and the
 /// point measured there. Two sweeps of a suite that run the same case with the same settings
 /// (two criteria on one long run) share the run.
 type RunCache = Vec<(String, PathBuf, Point)>;
 
+/// Runs one planned point (or reuses the run of an earlier point with the same settings).
 fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize, cache: &mut RunCache) -> Point {
     let case = relative(suite_file, &p.sweep.case);
     let mut point = Point {
