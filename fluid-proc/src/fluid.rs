@@ -29,22 +29,28 @@ use crate::setup::FluidSetup;
 use crate::stats::{PhaseTimes, StepStats};
 use crate::walls::Walls;
 
-/// Per-body force of the last step (fluid-isph.md §6.3).
+/// Per-body force of the last step (fluid-isph.md §6.3): the pressure force by two estimators,
+/// each plus the contact force of the particle-collision model (the momentum the model takes
+/// out of the fluid next to the body; docs/isph.md §6).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyForce {
     /// Body name.
     pub name: String,
-    /// Primary estimator F_PMS = −Σ_{i∈S} V ⟨∇p⟩_i (consistent with the fluid update), N.
-    /// Channels `<name>_fx_n`, `<name>_fy_n`, `<name>_fz_n`.
+    /// Primary estimator F_PMS = −Σ_{i∈S} V ⟨∇p⟩_i (consistent with the fluid update) plus
+    /// [`BodyForce::contact_n`], N. Channels `<name>_fx_n`, `<name>_fy_n`, `<name>_fz_n`.
     pub primary_n: [f64; 3],
-    /// Antisymmetric pair estimator F_pair = −Σ_{i∈S} Σ_{j∈fluid} V² (p_i + p_j) ∇W_ij, N.
-    /// Channels `<name>_fx_pair_n`, `<name>_fy_pair_n`, `<name>_fz_pair_n`.
+    /// Antisymmetric pair estimator F_pair = −Σ_{i∈S} Σ_{j∈fluid} V² (p_i + p_j) ∇W_ij plus
+    /// [`BodyForce::contact_n`], N. Channels `<name>_fx_pair_n`, `<name>_fy_pair_n`,
+    /// `<name>_fz_pair_n`.
     pub secondary_n: [f64; 3],
+    /// Contact part alone: −Σ m Δv/Δt of the collision impulses between fluid particles and
+    /// the body's particles, N. Channels `<name>_fx_contact_n`, ...
+    pub contact_n: [f64; 3],
 }
 
 impl BodyForce {
-    /// The six probe channels (name, value) of this body.
-    pub fn channels(&self) -> [(String, f64); 6] {
+    /// The nine probe channels (name, value) of this body.
+    pub fn channels(&self) -> [(String, f64); 9] {
         let n = &self.name;
         [
             (format!("{n}_fx_n"), self.primary_n[0]),
@@ -53,6 +59,9 @@ impl BodyForce {
             (format!("{n}_fx_pair_n"), self.secondary_n[0]),
             (format!("{n}_fy_pair_n"), self.secondary_n[1]),
             (format!("{n}_fz_pair_n"), self.secondary_n[2]),
+            (format!("{n}_fx_contact_n"), self.contact_n[0]),
+            (format!("{n}_fy_contact_n"), self.contact_n[1]),
+            (format!("{n}_fz_contact_n"), self.contact_n[2]),
         ]
     }
 }
@@ -67,14 +76,18 @@ struct Workspace {
     guard: BlobGuard,
     pms: Vec<[f64; 3]>,
     pair: Vec<[f64; 3]>,
+    /// Collision impulse received by each solid particle in this step, kg m/s.
+    contact: Vec<[f64; 3]>,
     vscratch: Vec<[f64; 3]>,
 }
 
 /// Room beyond an open tank face, in tank extents, before a particle counts as having left the
 /// domain. The run-up jet of a dam break on the far wall of the paper's tank rises to about twice
 /// the tank height (measured: particles at z = 1.0 m above the 0.5 m tank at t = 0.42–0.49 s,
-/// d = 10 mm, with and without the resolved prism), so one extent stopped those runs; two let
-/// such a splash fall back. The cell grid covers the same room (memory of empty cells only).
+/// d = 10 mm, with and without the resolved prism; after the resolved-body fixes of
+/// docs/isph.md §6 the resolved run's highest particle is at 0.989 m), so one extent stopped
+/// or nearly stopped those runs; two let such a splash fall back. The cell grid covers the same
+/// room (memory of empty cells only).
 const SPLASH_ROOM: f64 = 2.0;
 
 /// The ISPH fluid.
@@ -189,6 +202,7 @@ impl Fluid {
                     name: name.clone(),
                     primary_n: [0.0; 3],
                     secondary_n: [0.0; 3],
+                    contact_n: [0.0; 3],
                 })
                 .collect(),
             body_names,
@@ -297,6 +311,7 @@ impl Fluid {
         ws.dirichlet.resize(n, false);
         ws.pms.resize(n, [0.0; 3]);
         ws.pair.resize(n, [0.0; 3]);
+        ws.contact.resize(n, [0.0; 3]);
 
         let t0 = Instant::now();
         self.nb.build(
@@ -440,24 +455,30 @@ impl Fluid {
                 &mut self.parts,
                 prm.collision_distance_over_d * self.d,
                 prm.collision_restitution,
+                self.mass,
                 &mut ws.vscratch,
+                &mut ws.contact,
             )
         } else {
+            ws.contact.fill([0.0; 3]);
             0
         };
         for (b, bf) in self.body_forces.iter_mut().enumerate() {
             let mut fp = [0.0; 3];
             let mut fq = [0.0; 3];
+            let mut fc = [0.0; 3];
             for i in 0..n {
                 if self.parts.kind[i] == ParticleKind::Solid(b as u16) {
                     for k in 0..3 {
                         fp[k] += ws.pms[i][k];
                         fq[k] += ws.pair[i][k];
+                        fc[k] += ws.contact[i][k] / dt;
                     }
                 }
             }
-            bf.primary_n = fp;
-            bf.secondary_n = fq;
+            bf.primary_n = [fp[0] + fc[0], fp[1] + fc[1], fp[2] + fc[2]];
+            bf.secondary_n = [fq[0] + fc[0], fq[1] + fc[1], fq[2] + fc[2]];
+            bf.contact_n = fc;
         }
         // Position update (symplectic: new velocity) and the wall safety net.
         let walls = &self.walls;

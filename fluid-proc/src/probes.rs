@@ -12,23 +12,36 @@
 use crate::fluid::Fluid;
 use crate::particles::ParticleKind;
 
-/// Reusable buffers of the probes.
+/// Reusable buffers of the probes. The labelling is kept for the step it was made at, so the
+/// probes of one step share it; every pass is over the occupied cells only (O(N), not over the
+/// whole grid, which at d = 5 mm has 5.3 M cells).
 #[derive(Debug, Default)]
 pub(crate) struct ProbeWork {
     dims: [usize; 3],
     origin: [f64; 3],
-    /// Per cell: first particle index + 1 (0 = empty) during the build, then the label.
-    cell: Vec<u32>,
+    /// Per cell: 1 if occupied during the build, else 0.
+    cell: Vec<u8>,
+    /// Per cell: component label (u32::MAX = none); valid for occupied cells.
     label: Vec<u32>,
+    /// The occupied cells (each once), to reset and to visit.
+    occupied: Vec<u32>,
     stack: Vec<u32>,
     sizes: Vec<u32>,
     /// Per particle: its cell.
     pcell: Vec<u32>,
+    /// (step, main label) of the current labelling.
+    valid_for: Option<(u64, Option<u32>)>,
 }
 
 impl Fluid {
-    /// Labels the connected components; returns (main label, per-particle labels via cells).
+    /// Labels the connected components; returns the main label (per-particle labels via cells).
     fn label_water(&self, w: &mut ProbeWork) -> Option<u32> {
+        if let Some((step, main)) = w.valid_for
+            && step == self.step_count()
+            && w.pcell.len() == self.parts.len()
+        {
+            return main;
+        }
         let d = self.d;
         let mut dims = [0usize; 3];
         let mut origin = [0.0; 3];
@@ -38,13 +51,22 @@ impl Fluid {
             origin[k] = self.tank_min[k] - ext * 0.5;
             dims[k] = ((2.0 * ext) / d).ceil() as usize + 2;
         }
+        let nc = dims[0] * dims[1] * dims[2];
+        if w.dims != dims || w.cell.len() != nc {
+            w.cell.clear();
+            w.cell.resize(nc, 0);
+            w.label.clear();
+            w.label.resize(nc, u32::MAX);
+            w.occupied.clear();
+        }
+        // Reset only what the last labelling touched.
+        for &c in &w.occupied {
+            w.cell[c as usize] = 0;
+            w.label[c as usize] = u32::MAX;
+        }
+        w.occupied.clear();
         w.dims = dims;
         w.origin = origin;
-        let nc = dims[0] * dims[1] * dims[2];
-        w.cell.clear();
-        w.cell.resize(nc, 0);
-        w.label.clear();
-        w.label.resize(nc, u32::MAX);
         let p = &self.parts;
         w.pcell.clear();
         for i in 0..p.len() {
@@ -58,12 +80,16 @@ impl Fluid {
                 c[k] = (f.max(0.0) as usize).min(dims[k] - 1);
             }
             let ci = c[0] + dims[0] * (c[1] + dims[1] * c[2]);
-            w.cell[ci] = 1;
+            if w.cell[ci] == 0 {
+                w.cell[ci] = 1;
+                w.occupied.push(ci as u32);
+            }
             w.pcell.push(ci as u32);
         }
         w.sizes.clear();
-        for start in 0..nc {
-            if w.cell[start] == 0 || w.label[start] != u32::MAX {
+        for o in 0..w.occupied.len() {
+            let start = w.occupied[o] as usize;
+            if w.label[start] != u32::MAX {
                 continue;
             }
             let lab = w.sizes.len() as u32;
@@ -116,6 +142,7 @@ impl Fluid {
             .max_by_key(|(_, c)| **c)
             .map(|(l, _)| l as u32);
         w.sizes = counts;
+        w.valid_for = Some((self.step_count(), main));
         main
     }
 

@@ -196,7 +196,7 @@ fn lattice_fill(min: [f64; 3], max: [f64; 3], d: f64, mut f: impl FnMut([f64; 3]
 }
 
 impl FluidSetup {
-    /// Checks a setup before anything is built: every value ([`FluidSetup::validate`]), the
+    /// Checks a setup before anything is built: every value (`FluidSetup::validate`), the
     /// nominal time step against the body-force and viscous limits of fluid-isph.md §2.6, and
     /// against the CFL limit for the fastest flow the water can produce: a dam-break front runs
     /// at 2√(g H) (Ritter's solution), H the height of the tallest water block above the tank

@@ -9,10 +9,10 @@ use fluid_proc::{Fluid, IsphParams, ResolvedBody};
 /// A 0.1 × 0.1 × 0.06 m box fully submerged in a hydrostatic tank (water 0.25 m deep) feels
 /// the buoyancy ρ g V upwards within 3 % and no horizontal force (brief tolerance: 3 % on the
 /// primary estimator; the horizontal force is compared with 1 % of ρ g V). The secondary pair
-/// estimator only sums solid–fluid pairs with the solid particles' own pressures, which the PPE
-/// does not make a smooth continuation of the fluid's across the face (the v* jump at the face
-/// is a pressure source there): it reads about 10 % high here (measured, docs/isph.md), so it
-/// is checked to 15 % only.
+/// estimator's uncorrected kernel gradient reads the lattice factor of the moment matrix
+/// (Wendland C2, 2.4 d: −1.5 % measured, docs/isph.md §6); it is checked to 3 % too. (Before
+/// the body got gravity in its v* (PMS), the v* jump at every wetted face was a pressure source
+/// and the pair estimator read +10.5 %.)
 #[test]
 fn submerged_box_buoyancy_equals_rho_g_v() {
     let d = 0.01;
@@ -57,7 +57,7 @@ fn submerged_box_buoyancy_equals_rho_g_v() {
             b.secondary_n[2],
             b.secondary_n[0],
             b.secondary_n[1],
-            0.15,
+            0.03,
         ),
     ] {
         assert!(
@@ -69,12 +69,173 @@ fn submerged_box_buoyancy_equals_rho_g_v() {
             "{name}: {fx} {fy}"
         );
     }
-    // Solid particles never move and are never free surface.
+    // Solid particles never move, and a fully wetted body has no free-surface particle.
     let v = f.particles();
     for i in 0..v.id.len() {
         if v.kind[i] != fluid_proc::ParticleKind::Fluid {
             assert!(!v.free_surface[i]);
             assert_eq!(v.velocities_m_s[i], [0.0; 3]);
         }
+    }
+}
+
+/// A dry body reads zero force. A dam-break column (0.1 m wide, 0.2 m high, d = 10 mm) in a
+/// 0.5 m long tank, with two resolved boxes the water cannot reach within the 40 steps
+/// (0.02 s; the front moves about 0.01 m): a prism standing on the floor at x = 0.35–0.4 m
+/// (floor images under it) and a box hanging in the air above the column. Air exerts no force,
+/// so both estimators must read zero up to the PPE solve's round-off (bound 1e-6 of the prism's
+/// ρ g V = 1.47 N). Before the fixes of docs/isph.md §6 this test read 1.10 N (and the dry
+/// prism of `cases/paper_prism_resolved` 0.197 N): the solid particles were all PPE unknowns,
+/// so the PPE gave the dry body the hydrostatic pressure of a water column standing on the
+/// floor (floor images), spread harmonically up to the pinned top particle.
+#[test]
+fn dry_resolved_bodies_read_zero_force() {
+    let d = 0.01;
+    let mut setup = scene(
+        d,
+        [0.5, 0.1, 0.4],
+        block([0.0; 3], [0.1, 0.1, 0.2]),
+        IsphParams::default(),
+    );
+    setup.resolved_bodies.push(ResolvedBody {
+        name: "standing".into(),
+        min_m: [0.35, 0.025, 0.0],
+        max_m: [0.4, 0.075, 0.3],
+    });
+    setup.resolved_bodies.push(ResolvedBody {
+        name: "hanging".into(),
+        min_m: [0.0, 0.02, 0.3],
+        max_m: [0.08, 0.08, 0.36],
+    });
+    let mut f = Fluid::new(setup).unwrap();
+    let scale = 1000.0 * G * 0.05 * 0.05 * 0.3;
+    let mut worst: f64 = 0.0;
+    for _ in 0..40 {
+        f.step(5e-4).unwrap();
+        for b in f.resolved_body_forces() {
+            for k in 0..3 {
+                worst = worst.max(b.primary_n[k].abs()).max(b.secondary_n[k].abs());
+            }
+        }
+    }
+    println!("largest dry-body force component: {worst:e} N");
+    assert!(worst < 1e-6 * scale, "dry body force {worst} N");
+}
+
+/// One step of the stream run: time s, fluid x-momentum kg m/s, F_x primary, pair, contact N.
+struct StreamSample {
+    t: f64,
+    momentum: f64,
+    primary: f64,
+    pair: f64,
+    contact: f64,
+}
+
+/// Impulsively started uniform stream past a resolved square cylinder (D = 0.05 m, face-on,
+/// spanning the channel from floor to lid, so the flow is quasi two-dimensional), no gravity,
+/// channel 0.25 m wide (blockage D/W = 0.2), free-slip walls, open ends.
+/// Returns one [`StreamSample`] per step (and the initial state) and the fluid mass.
+fn square_cylinder_stream(d: f64, steps: usize) -> (Vec<StreamSample>, f64) {
+    let u = 0.5;
+    let mut setup = scene(
+        d,
+        [0.6, 0.25, 0.05],
+        fluid_proc::WaterBlock {
+            min_m: [0.0; 3],
+            max_m: [0.6, 0.25, 0.05],
+            initial_velocity_m_s: [u, 0.0, 0.0],
+        },
+        IsphParams::default(),
+    );
+    setup.gravity_m_s2 = [0.0; 3];
+    setup.tank.faces.x_min = false;
+    setup.tank.faces.x_max = false;
+    setup.tank.faces.z_max = true;
+    setup.resolved_bodies.push(ResolvedBody {
+        name: "cyl".into(),
+        min_m: [0.2, 0.1, 0.0],
+        max_m: [0.25, 0.15, 0.05],
+    });
+    let mut f = Fluid::new(setup).unwrap();
+    let m = 1000.0 * d * d * d;
+    let momentum = |f: &Fluid| {
+        let v = f.particles();
+        (0..v.id.len())
+            .filter(|&i| v.kind[i] == fluid_proc::ParticleKind::Fluid)
+            .map(|i| m * v.velocities_m_s[i][0])
+            .sum::<f64>()
+    };
+    let mut out = vec![StreamSample {
+        t: 0.0,
+        momentum: momentum(&f),
+        primary: 0.0,
+        pair: 0.0,
+        contact: 0.0,
+    }];
+    for _ in 0..steps {
+        let st = f.step(5e-4).unwrap();
+        let b = &f.resolved_body_forces()[0];
+        out.push(StreamSample {
+            t: st.time_s,
+            momentum: momentum(&f),
+            primary: b.primary_n[0],
+            pair: b.secondary_n[0],
+            contact: b.contact_n[0],
+        });
+    }
+    (out, m * f.n_fluid_particles() as f64)
+}
+
+/// Impulse balance of the whole fluid (not our code: Newton's third law) and the drag
+/// coefficient of a square cylinder face-on in a uniform stream, started impulsively
+/// (U = 0.5 m/s, D = 0.05 m, Re = UD/ν = 2.5e4, d = 10 mm, 300 steps = 0.15 s = 1.5 D/U).
+///
+/// - Without gravity and with free-slip walls parallel to the stream and open ends (p = 0),
+///   only the body changes the fluid's x-momentum: P_x(t) − P_x(0) = −∫ F_x dt. The scheme's
+///   difference-form gradient is not pairwise antisymmetric, so the balance closes to the
+///   discretisation error only: bound 10 % of the momentum lost by t = 0.1 s for the primary
+///   estimator (measured +2.7 %, docs/isph.md §6), 15 % for the pair estimator (measured
+///   −10.7 %), whose uncorrected kernel gradient reads low by the lattice factor of the moment
+///   matrix and which sees the solid particles' pressures only. Both include the contact force
+///   of the collision model (a third of the impulse here); without it the balance missed 35 %.
+/// - C_D = F_x/(½ ρ U² D H) averaged over 0.05–0.15 s: a square face-on at high Re has
+///   C_D ≈ 2.1 in an unbounded stream (Hoerner 1965, Fluid-Dynamic Drag, ch. 3), raised by
+///   the blockage D/W = 0.2 to about 2.1/(1 − 0.2)² ≈ 3.3 (the usual (1 − B)⁻² correction) once
+///   the wake has formed; early in the start the wake is still short and the drag lower. The
+///   bound is an order of magnitude only: 1 ≤ C_D ≤ 6.
+#[test]
+fn square_cylinder_impulsive_stream_momentum_balance() {
+    let dt = 5e-4;
+    let (h, mass) = square_cylinder_stream(0.01, 300);
+    let (mut ip, mut iq, mut ic) = (vec![0.0], vec![0.0], vec![0.0]);
+    for w in h.windows(2) {
+        ip.push(ip[ip.len() - 1] + w[1].primary * dt);
+        iq.push(iq[iq.len() - 1] + w[1].pair * dt);
+        ic.push(ic[ic.len() - 1] + w[1].contact * dt);
+    }
+    let k = 200; // t = 0.1 s
+    let lost = h[0].momentum - h[k].momentum;
+    let (ep, eq) = ((ip[k] - lost) / lost, (iq[k] - lost) / lost);
+    println!(
+        "momentum lost by the fluid to t = {:.3} s: {lost:.5} N s; impulse primary {:.5} ({:+.1} %), pair {:.5} ({:+.1} %), of which contact {:.5}",
+        h[k].t,
+        ip[k],
+        100.0 * ep,
+        iq[k],
+        100.0 * eq,
+        ic[k]
+    );
+    assert!(lost > 0.0);
+    assert!(ep.abs() < 0.10, "primary impulse off by {ep}");
+    assert!(eq.abs() < 0.15, "pair impulse off by {eq}");
+    let (k0, k1) = (100, 300);
+    let u = 0.5 * (h[k0].momentum + h[k1].momentum) / mass;
+    let q = 0.5 * 1000.0 * u * u * 0.05 * 0.05;
+    let t = (k1 - k0) as f64 * dt;
+    let (cdp, cdq) = ((ip[k1] - ip[k0]) / t / q, (iq[k1] - iq[k0]) / t / q);
+    let cdm = (h[k0].momentum - h[k1].momentum) / t / q;
+    println!("C_D over 0.05-0.15 s: primary {cdp:.2}, pair {cdq:.2}, fluid momentum {cdm:.2}");
+    for cd in [cdp, cdq, cdm] {
+        assert!((1.0..=6.0).contains(&cd), "C_D = {cd}");
     }
 }

@@ -2,15 +2,21 @@
 //! (J. Comput. Phys. 229:3652), as written in the paper's eqs. (10)–(13):
 //! stage 1 classifies by λ_min of the moment matrix (eq. 11), stage 2 scans the "umbrella"
 //! region in the outward normal direction n = −∇λ/|∇λ| (eqs. 12–13) for candidates.
-//! Walls take part through their images; resolved-body (solid) particles are never on the
-//! free surface (fluid-isph.md §3.5, §6.2).
+//! Walls take part through their images (fluid-isph.md §3.5). Resolved-body (solid) particles
+//! are classified like fluid ones: the fluid and the body together are the continuum whose
+//! boundary with air is the free surface, so a solid particle on an exposed (dry) face of the
+//! body is Dirichlet p = 0 and a wetted one is interior. Keeping every solid particle an
+//! unknown (fluid-isph.md §6.2) let the PPE extend the pressure harmonically into the dry part
+//! of the body: a dry prism read 0.2 N, and a body hit by the dam-break front read its own
+//! spread-out impact pressure on the dry lee face (negative drag) and pushed water off its dry
+//! faces (docs/isph.md §6).
 
 use rayon::prelude::*;
 
 use crate::kernel::Kernel;
 use crate::linalg3::{Sym3, dot, eigenvector, inverse, mul, norm2};
 use crate::neighbours::lists::NeighbourLists;
-use crate::particles::{ParticleKind, Particles};
+use crate::particles::Particles;
 
 /// Thresholds and scan size.
 #[derive(Debug, Clone, Copy)]
@@ -186,10 +192,6 @@ pub(crate) fn detect(
         .par_iter_mut()
         .enumerate()
         .map(|(i, flag)| {
-            if parts.kind[i] != ParticleKind::Fluid {
-                *flag = false;
-                return (0usize, 0usize);
-            }
             let l = parts.lambda[i];
             if l <= prm.lambda_splash {
                 *flag = true;

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use super::CellList;
 use super::grid::Grid;
 use crate::linalg3::{dot, norm2, sub};
-use crate::particles::Particles;
+use crate::particles::{ParticleKind, Particles};
 use crate::walls::Walls;
 
 /// Rows per parallel block.
@@ -21,7 +21,7 @@ pub(crate) struct ImageEntry {
     /// x_i − x_j' (image position relative to the row particle, reversed), m.
     pub rel: [f64; 3],
     /// g · (x_j' − x_j), m²/s²: the hydrostatic image pressure is p_j + ρ0 · gshift
-    /// (fluid-isph.md §4.3 item 3).
+    /// (fluid-isph.md §4.3 item 3); zero for the image of a solid particle (clamped body).
     pub gshift: f64,
 }
 
@@ -126,12 +126,22 @@ impl NeighbourLists {
                     for k in start..buf.col.len() {
                         let j = buf.col[k] as usize;
                         let xj = x[j];
+                        // A resolved body is clamped to the walls it touches: they carry its
+                        // weight mechanically, not through a pressure, so the mirror
+                        // continuation of a solid particle's pressure has no hydrostatic
+                        // step (a fluid image has one, fluid-isph.md §4.3). With the step a
+                        // dry prism standing on the floor read the floor's support as force.
+                        let weightless = parts.kind[j] != ParticleKind::Fluid;
                         walls.for_each_image(xi, ni, xj, &near[j], |mask, rel, img| {
                             buf.img.push(ImageEntry {
                                 slot: (k - start) as u32,
                                 mask,
                                 rel,
-                                gshift: dot(gravity, sub(img, xj)),
+                                gshift: if weightless {
+                                    0.0
+                                } else {
+                                    dot(gravity, sub(img, xj))
+                                },
                             });
                         });
                     }

@@ -13,13 +13,19 @@ use crate::neighbours::lists::NeighbourLists;
 use crate::particles::{ParticleKind, Particles};
 
 /// Applies the collision impulses to `parts.v` (using `scratch` for the old velocities).
-/// Returns the number of colliding pairs seen from fluid particles.
+/// A solid particle's entry of `solid_impulse` receives the momentum its fluid partners lose to
+/// it, −Σ m Δv_fluid (kg m/s; zero for fluid particles): the contact force on a resolved body
+/// is this sum over its particles divided by Δt (without it the body's force misses the
+/// momentum the model takes out of the fluid next to it). Returns the number of colliding
+/// pairs seen from fluid particles.
 pub(crate) fn collide(
     nb: &NeighbourLists,
     parts: &mut Particles,
     distance: f64,
     restitution: f64,
+    mass: f64,
     scratch: &mut Vec<[f64; 3]>,
+    solid_impulse: &mut [[f64; 3]],
 ) -> usize {
     scratch.clear();
     scratch.extend_from_slice(&parts.v);
@@ -30,9 +36,32 @@ pub(crate) fn collide(
     parts
         .v
         .par_iter_mut()
+        .zip(solid_impulse.par_iter_mut())
         .enumerate()
-        .map(|(i, vi)| {
+        .map(|(i, (vi, imp))| {
+            *imp = [0.0; 3];
             if kind[i] != ParticleKind::Fluid {
+                // The same pair impulses as seen from the fluid partner j (n from j to i).
+                for &j in &nb.col[nb.row(i)] {
+                    let j = j as usize;
+                    if kind[j] != ParticleKind::Fluid {
+                        continue;
+                    }
+                    let rel = sub(x[i], x[j]);
+                    let r2 = norm2(rel);
+                    if r2 >= d2 || r2 == 0.0 {
+                        continue;
+                    }
+                    let r = r2.sqrt();
+                    let n = [rel[0] / r, rel[1] / r, rel[2] / r];
+                    let vn = -dot(old[j], n);
+                    if vn < 0.0 {
+                        let c = -mass * (1.0 + restitution) * vn;
+                        imp[0] += c * n[0];
+                        imp[1] += c * n[1];
+                        imp[2] += c * n[2];
+                    }
+                }
                 return 0;
             }
             let mut count = 0;

@@ -1,7 +1,7 @@
 //! Predictor of paper eq. (3): v* = vⁿ + Δt (ν∇²vⁿ + g + f/m), with the Morris-form viscous
 //! Laplacian 2ν Σ V (v_j − v_i) F_ij (paper eq. 9 applied to v; fluid-isph.md §2.4), wall images
 //! carrying slip-ratio velocities (§4.3 item 6), and the point-reaction force f of eq. (24).
-//! Solid (resolved-body) particles are kinematically fixed: v* = 0 (fluid-isph.md §6.2).
+//! Solid (resolved-body) particles are held at rest: v* = Δt g (PMS, fluid-isph.md §6.1).
 
 use rayon::prelude::*;
 
@@ -33,7 +33,17 @@ pub(crate) fn predict(
     let vol = ctx.volume;
     vstar.par_iter_mut().enumerate().for_each(|(i, vs)| {
         if parts.kind[i] != ParticleKind::Fluid {
-            *vs = [0.0; 3];
+            // PMS (Koshizuka, Nobe & Oka 1998; fluid-isph.md §6.1): the body is fluid of the
+            // same density during the step, held at rest (uⁿ = 0), so v* = Δt g; its force is
+            // then Σ m (ũ − v*)/Δt = −Σ V ⟨∇p⟩ (gravity subtracted). In still water ũ = v*
+            // and the pressure inside the body is the hydrostatic continuation of the fluid's.
+            // (v* = 0 made the body weightless: the v* jump at every wetted face became a PPE
+            // source and the pair estimator read +10 % in still water.)
+            *vs = [
+                inp.dt * inp.gravity[0],
+                inp.dt * inp.gravity[1],
+                inp.dt * inp.gravity[2],
+            ];
             return;
         }
         let vi = parts.v[i];

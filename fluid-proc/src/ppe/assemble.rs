@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use crate::linalg3::norm2;
 use crate::neighbours::lists::NeighbourLists;
 use crate::operators::OpContext;
-use crate::particles::Particles;
+use crate::particles::{ParticleKind, Particles};
 
 /// Storage type of the matrix values: f32 halves the memory traffic of the bandwidth-bound
 /// matrix–vector product (values 4 B + column 4 B per entry instead of 12 B); the relative
@@ -145,7 +145,12 @@ impl PpeSystem {
                 // The density-invariance term needs a complete kernel support: where λ_i is at
                 // or below `relax_min_lambda` the summation density is truncated (thin sheets,
                 // the front), and the term would read that as expansion.
-                let relax = if parts.lambda[i] > inp.relax_min_lambda {
+                // Solid (resolved-body) particles never move, so their summation density
+                // measures the body's shape (a deficit next to every dry face), not a
+                // compression: they get no relaxation term.
+                let relax = if parts.lambda[i] > inp.relax_min_lambda
+                    && parts.kind[i] == ParticleKind::Fluid
+                {
                     inp.alpha * (rho0 - parts.rho_hat[i]) / (inp.dt * inp.dt)
                 } else {
                     0.0
