@@ -109,3 +109,68 @@ fn paper_washaway_breaks_at_the_base_and_the_piece_moves_downstream() {
     );
     assert!(out.join("plots/snapshot_0.3000s.png").exists());
 }
+
+/// PAPER 5.1, RESOLVED AGAINST UNRESOLVED at d = 10 mm (the prism 5 particles across), to
+/// t = 0.3 s (the impact and the peak), both x-forces smoothed over 2 ms (`coordinator compare`).
+///
+/// The stated looser tolerance at this coarse resolution (the 15 % / 0.02 s / 20 % are
+/// for d = 5 mm): the time of peak within 0.02 s, the RMS difference at most 20 % of the
+/// resolved peak, the peaks within 50 % of the resolved one. Why 50 %: the resolved force is not
+/// converged at d = 10 mm — it falls with refinement (smoothed peak 45 N at d = 20 mm, 28 N at
+/// 10 mm over the full run, while the unresolved peak stays at 15–16 N; docs/paper-reproduction.md),
+/// so the test guards the present agreement (measured: 43 % apart) rather than claiming the
+/// paper's.
+#[test]
+fn paper_prism_resolved_and_unresolved_forces_agree_at_coarse_resolution() {
+    let (res, unres) = (Scratch::new("resolved"), Scratch::new("unresolved"));
+    let set = ["run.end_time_s=0.3", "output.vtk_interval_s=0.1"];
+    for (name, out) in [
+        ("paper_prism_resolved", &res),
+        ("paper_prism_unresolved", &unres),
+    ] {
+        let o = run_case(&case(name), out.path(), &set);
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let o = integration_tests::coordinator()
+        .arg("compare")
+        .arg("--series")
+        .arg(format!(
+            "resolved={}:prism_fx_n",
+            res.join("probes.csv").display()
+        ))
+        .arg("--series")
+        .arg(format!(
+            "unresolved={}:fx_n:prism",
+            unres.join("forces.csv").display()
+        ))
+        .args(["--smooth-s", "0.002", "--out"])
+        .arg(res.join("fig4.png"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (resolved, unresolved) = (&m[0], &m[1]);
+    let num = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    eprintln!("resolved {resolved}\nunresolved {unresolved}");
+    assert!(
+        num(resolved, "peak") > 5.0,
+        "the surge loads the resolved prism"
+    );
+    assert!(
+        num(unresolved, "peak_time_difference_s").abs() <= 0.02,
+        "{unresolved}"
+    );
+    assert!(
+        num(unresolved, "rms_difference_over_reference_peak") <= 0.20,
+        "{unresolved}"
+    );
+    assert!(
+        num(unresolved, "peak_difference").abs() <= 0.50,
+        "{unresolved}"
+    );
+    assert!(res.join("fig4.png").exists());
+}
