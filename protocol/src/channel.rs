@@ -11,7 +11,7 @@ use std::fmt::Debug;
 use std::marker::PhantomData;
 use std::time::{Duration, Instant};
 
-use iceoryx2::port::listener::Listener;
+use iceoryx2::port::listener::{Listener, ListenerWaitError};
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
@@ -426,19 +426,71 @@ impl Doorbell {
     }
 
     /// Waits at most `timeout` for notifications and consumes all that are pending.
+    ///
+    /// A signal that arrives during the wait (Ctrl-C, SIGTERM) ends it early like a timeout: the
+    /// caller's loop then sees its interrupt flag and shuts down in order. Treating it as a
+    /// transport failure made an interrupted run exit 1 instead of 130.
     pub fn wait(&self, timeout: Duration) -> Result<Wake, ProtocolError> {
         let mut wake = Wake::default();
-        let _ = self
-            .listener
-            .timed_wait(
-                |activation| match activation.id.as_value() {
-                    EVENT_PEER_DEAD => wake.peer_dead = true,
-                    EVENT_PEER_LEFT => wake.peer_left = true,
-                    _ => wake.rung = true,
-                },
-                timeout,
-            )
-            .map_err(|e| ProtocolError::Transport(format!("wait: {e:?}")))?;
-        Ok(wake)
+        let result = self.listener.timed_wait(
+            |activation| match activation.id.as_value() {
+                EVENT_PEER_DEAD => wake.peer_dead = true,
+                EVENT_PEER_LEFT => wake.peer_left = true,
+                _ => wake.rung = true,
+            },
+            timeout,
+        );
+        match result {
+            Ok(_) | Err(ListenerWaitError::InterruptSignal) => Ok(wake),
+            Err(e) => Err(ProtocolError::Transport(format!("wait: {e:?}"))),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::link::{coordinator_doorbell, coordinator_node};
+    use crate::naming::RunId;
+
+    extern "C" fn ignore(_: libc::c_int) {}
+
+    /// A signal delivered while the doorbell sleeps in the kernel ends the wait without an
+    /// error, so the caller can check its interrupt flag (the CI saw Ctrl-C reported as a
+    /// transport failure, exit 1 instead of 130).
+    #[test]
+    fn a_signal_during_the_wait_is_a_wakeup_not_an_error() {
+        let run = RunId::generate();
+        let node = coordinator_node(&run).unwrap();
+        let bell = coordinator_doorbell(&node, &run).unwrap();
+        // SAFETY: installs a handler that does nothing, without SA_RESTART, so the signal
+        // interrupts the blocking wait with EINTR.
+        unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = ignore as *const () as usize;
+            libc::sigemptyset(&mut action.sa_mask);
+            action.sa_flags = 0;
+            assert_eq!(
+                libc::sigaction(libc::SIGUSR1, &action, std::ptr::null_mut()),
+                0
+            );
+        }
+        // SAFETY: pthread_self has no preconditions.
+        let me = unsafe { libc::pthread_self() } as usize;
+        let poker = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(100));
+            // SAFETY: the waiting thread is alive until this thread is joined.
+            unsafe { libc::pthread_kill(me as libc::pthread_t, libc::SIGUSR1) };
+        });
+        let start = Instant::now();
+        let wake = bell.wait(Duration::from_secs(5));
+        poker.join().unwrap();
+        let wake = wake.expect("a signal must not fail the wait");
+        assert!(!wake.rung && !wake.peer_dead && !wake.peer_left);
+        assert!(
+            start.elapsed() < Duration::from_secs(4),
+            "the signal did not end the wait early ({:?})",
+            start.elapsed()
+        );
     }
 }
