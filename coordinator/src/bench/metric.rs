@@ -37,6 +37,18 @@ fn mean_over(points: &[(f64, f64)], from_s: f64, to_s: f64) -> Result<f64, Strin
     Ok(inside.iter().sum::<f64>() / inside.len() as f64)
 }
 
+/// max − min of the samples in [from_s, to_s].
+fn range_over(points: &[(f64, f64)], from_s: f64, to_s: f64) -> Result<f64, String> {
+    let inside = points.iter().filter(|(t, _)| *t >= from_s && *t <= to_s);
+    let (lo, hi, n) = inside.fold((f64::INFINITY, f64::NEG_INFINITY, 0usize), |a, p| {
+        (a.0.min(p.1), a.1.max(p.1), a.2 + 1)
+    });
+    if n == 0 {
+        return Err(format!("no samples between {from_s} s and {to_s} s"));
+    }
+    Ok(hi - lo)
+}
+
 fn relative(value: f64, expected: f64) -> f64 {
     (value - expected).abs() / expected.abs()
 }
@@ -172,6 +184,22 @@ pub fn evaluate(metric: &Metric, dir: &Path, second: Option<&Path>) -> Result<f6
                 .iter()
                 .fold(0.0, |m: f64, p| m.max(p.1.abs())))
         }
+        Metric::ProbeRangeRatio {
+            probe,
+            early_s,
+            late_s,
+        } => {
+            let points = series(dir, "probes.csv", probe, None)?;
+            let early = range_over(&points, early_s[0], early_s[1])?;
+            let late = range_over(&points, late_s[0], late_s[1])?;
+            if early <= 0.0 {
+                return Err(format!("`{probe}` does not move in the early window"));
+            }
+            Ok(late / early)
+        }
+        Metric::ProbeRange { probe } => {
+            range_over(&series(dir, "probes.csv", probe, None)?, 0.0, f64::INFINITY)
+        }
         Metric::RepeatIdentical => {
             let other = second.ok_or("the repeated run is missing")?;
             let mut worst: f64 = 0.0;
@@ -202,5 +230,23 @@ mod tests {
         let p = period(&points).unwrap();
         assert!((p - 0.4).abs() < 1e-5, "{p}");
         assert!(period(&points[..300]).is_err());
+    }
+
+    /// A decaying oscillation 0.01 e^{-t} sin(2πt): the windows [0, 1] s and [3, 4] s hold the
+    /// same phases, so their ranges differ by exactly e^{-3} = 0.0498; an empty window is an error.
+    #[test]
+    fn range_of_a_decaying_oscillation() {
+        let points: Vec<(f64, f64)> = (0..4001)
+            .map(|i| {
+                let t = i as f64 * 1e-3;
+                (t, 0.2 + 0.01 * (-t).exp() * (2.0 * std::f64::consts::PI * t).sin())
+            })
+            .collect();
+        let early = range_over(&points, 0.0, 1.0).unwrap();
+        let late = range_over(&points, 3.0, 4.0).unwrap();
+        assert!(early > 0.01 && early < 0.02, "{early}");
+        let ratio = late / early;
+        assert!((ratio - (-3.0f64).exp()).abs() < 1e-3, "{ratio}");
+        assert!(range_over(&points, 5.0, 6.0).is_err());
     }
 }

@@ -114,6 +114,8 @@ fn read_counts(dir: &Path, p: &mut Point) {
 /// One planned point: the sweep, line and value with its overrides.
 struct Planned<'a> {
     sweep: &'a Sweep,
+    /// The sweep's metric for this mode.
+    metric: &'a Metric,
     line: String,
     value: String,
     overrides: Vec<String>,
@@ -144,8 +146,13 @@ fn plan<'a>(suite: &'a Suite, o: &BenchOptions<'_>) -> Vec<Planned<'a>> {
                 }
                 overrides.extend(line.set.iter().cloned());
                 overrides.push(format!("{}={value}", sweep.vary));
+                let metric = match (&sweep.quick_metric, o.quick) {
+                    (Some(m), true) => m,
+                    _ => &sweep.metric,
+                };
                 out.push(Planned {
                     sweep,
+                    metric,
                     line: line.label.clone(),
                     value,
                     overrides,
@@ -230,7 +237,7 @@ fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize, cache: &mut RunCa
     if point.outcome != Outcome::Completes {
         return point;
     }
-    let second = match &p.sweep.metric {
+    let second = match p.metric {
         Metric::AgainstCase { case, .. } => {
             Some((relative(suite_file, case), p.dir.join("against")))
         }
@@ -251,7 +258,7 @@ fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize, cache: &mut RunCa
         }
     }
     match metric::evaluate(
-        &p.sweep.metric,
+        p.metric,
         &run_dir,
         second.as_ref().map(|s| s.1.as_path()),
     ) {
@@ -305,7 +312,7 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
                 );
             }
         }
-        if let Metric::AgainstCase { case, .. } = &p.sweep.metric
+        if let Metric::AgainstCase { case, .. } = p.metric
             && let Err(errors) = prepare(&relative(o.suite, case), &p.overrides)
         {
             invalid = true;

@@ -93,6 +93,9 @@ pub struct Sweep {
     pub quick_set: Vec<String>,
     /// What the error is.
     pub metric: Metric,
+    /// What the error is in the quick mode, where the run is shorter (default: `metric`).
+    #[serde(default)]
+    pub quick_metric: Option<Metric>,
     /// The largest acceptable error (checked in the quick mode, shown in the tables).
     pub bound: f64,
     /// The lines (solver options); none: one line "default".
@@ -202,6 +205,21 @@ pub enum Metric {
         member: String,
         /// The column.
         column: String,
+    },
+    /// (max − min of a probe over the `late` window) / (max − min over the `early` window):
+    /// at most 1 when an oscillation does not grow (a floating piece's heave).
+    ProbeRangeRatio {
+        /// The probe.
+        probe: String,
+        /// The first window [from, to], s.
+        early_s: [f64; 2],
+        /// The second window [from, to], s.
+        late_s: [f64; 2],
+    },
+    /// max − min of a probe over the whole run (a drift, in the probe's unit).
+    ProbeRange {
+        /// The probe.
+        probe: String,
     },
     /// The case run twice: the largest relative difference of any number in `forces.csv`,
     /// `probes.csv` and `coupling.csv` between the two runs (0: bit-identical).
