@@ -42,6 +42,17 @@ pub fn replace_section(doc: &Path, name: &str, heading: &str, body: &str) -> Res
         .map_err(|e| format!("writing {}: {e}", doc.display()))
 }
 
+/// The body of the section `name` in `doc` (between its markers), if the file and the
+/// section exist.
+pub fn read_section(doc: &Path, name: &str) -> Option<String> {
+    let text = std::fs::read_to_string(doc).ok()?;
+    let begin = format!("<!-- {name}:begin -->\n");
+    let end = format!("<!-- {name}:end -->");
+    let a = text.find(&begin)? + begin.len();
+    let b = text[a..].find(&end)? + a;
+    Some(text[a..b].to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

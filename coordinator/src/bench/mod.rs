@@ -445,12 +445,15 @@ fn write_stability(
     let table = report::stability_table(suite, points, command);
     println!("## {}\n\n{table}", suite.title);
     if o.docs {
-        markdown::replace_section(
-            &relative(o.suite, &suite.doc),
-            "bench:stability",
-            &suite.title,
-            &table,
-        )?;
+        let doc = relative(o.suite, &suite.doc);
+        // With --only, the scenarios run replace their rows and the others keep theirs.
+        let body = match markdown::read_section(&doc, "bench:stability") {
+            Some(existing) if !o.only.is_empty() => {
+                report::merged_stability_table(suite, &existing, o.only, points, command)
+            }
+            _ => table,
+        };
+        markdown::replace_section(&doc, "bench:stability", &suite.title, &body)?;
     }
     Ok(())
 }

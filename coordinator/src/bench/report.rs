@@ -104,10 +104,9 @@ pub fn table(sweep: &Sweep, points: &[&Point], command: &str) -> String {
     t
 }
 
-/// The table of a stability suite: one row per scenario run (sweep × line × value).
-pub fn stability_table(suite: &Suite, points: &[Point], command: &str) -> String {
-    let mut t = format!("Measured by `{command}` on {}.\n\n", cpu());
-    t.push_str("| scenario | setting | criterion | outcome | measured | bound | wall s | pass |\n|---|---|---|---|---|---|---|---|\n");
+/// The rows of a stability table for the points run, each with the title of its scenario.
+fn stability_rows(suite: &Suite, points: &[Point]) -> Vec<(String, String)> {
+    let mut rows = Vec::new();
     for p in points {
         let Some(sweep) = suite.sweeps.iter().find(|s| s.name == p.sweep) else {
             continue;
@@ -122,7 +121,7 @@ pub fn stability_table(suite: &Suite, points: &[Point], command: &str) -> String
         } else {
             format!("{}, {} = {}", p.line, sweep.vary, p.value)
         };
-        t.push_str(&format!(
+        let row = format!(
             "| {} | {setting} | {} | {:?} | {} | {:.3e} | {:.1} | {} |\n",
             sweep.title,
             p.criterion.replace('|', "\\|"),
@@ -131,7 +130,61 @@ pub fn stability_table(suite: &Suite, points: &[Point], command: &str) -> String
             p.bound,
             p.wall_median_s(),
             if p.passes() { "yes" } else { "**no**" }
-        ));
+        );
+        rows.push((sweep.title.clone(), row));
+    }
+    rows
+}
+
+const STABILITY_HEADER: &str = "| scenario | setting | criterion | outcome | measured | bound | wall s | pass |\n|---|---|---|---|---|---|---|---|\n";
+
+/// The table of a stability suite: one row per scenario run (sweep × line × value).
+pub fn stability_table(suite: &Suite, points: &[Point], command: &str) -> String {
+    let mut t = format!("Measured by `{command}` on {}.\n\n{STABILITY_HEADER}", cpu());
+    for (_, row) in stability_rows(suite, points) {
+        t.push_str(&row);
+    }
+    t
+}
+
+/// A stability table where only the sweeps named in `only` were run: their rows replace the
+/// rows of the same scenarios in `existing` (the body of the documented table), the other
+/// scenarios keep their documented rows, in the suite's order; the first line names both
+/// commands. Rows of scenarios that are no longer in the suite are dropped.
+pub fn merged_stability_table(
+    suite: &Suite,
+    existing: &str,
+    only: &[String],
+    points: &[Point],
+    command: &str,
+) -> String {
+    let old_rows: Vec<&str> = existing
+        .lines()
+        .filter(|l| l.starts_with("| ") && !STABILITY_HEADER.starts_with(*l))
+        .collect();
+    let first = existing.lines().next().unwrap_or("").trim_end();
+    let first = first.strip_suffix('.').unwrap_or(first);
+    let mut t = format!(
+        "{first}; the rows of {} by `{command}` on {}.\n\n{STABILITY_HEADER}",
+        only.iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        cpu()
+    );
+    let new_rows = stability_rows(suite, points);
+    for sweep in &suite.sweeps {
+        if only.contains(&sweep.name) {
+            for (_, row) in new_rows.iter().filter(|(title, _)| *title == sweep.title) {
+                t.push_str(row);
+            }
+        } else {
+            let prefix = format!("| {} | ", sweep.title);
+            for row in old_rows.iter().filter(|r| r.starts_with(&prefix)) {
+                t.push_str(row);
+                t.push('\n');
+            }
+        }
     }
     t
 }
@@ -166,4 +219,75 @@ pub fn plot(path: &Path, sweep: &Sweep, points: &[&Point]) -> Result<(), String>
         "log10 error",
         &series,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn suite() -> Suite {
+        toml::from_str(
+            r#"
+title = "t"
+kind = "stability"
+doc = "d.md"
+images = "img"
+[[sweep]]
+name = "a"
+title = "scenario A"
+case = "c.toml"
+vary = "run.dt_s"
+values = [1.0]
+metric = { kind = "outcome" }
+bound = 0.0
+[[sweep]]
+name = "b"
+title = "scenario B"
+case = "c.toml"
+vary = "run.dt_s"
+values = [1.0]
+metric = { kind = "outcome" }
+bound = 0.0
+"#,
+        )
+        .unwrap()
+    }
+
+    fn point(sweep: &str) -> Point {
+        Point {
+            sweep: sweep.into(),
+            line: "default".into(),
+            value: "2".into(),
+            wall_s: vec![1.0],
+            error: 0.0,
+            bound: 0.0,
+            particles: 0,
+            elements: 0,
+            steps: 1,
+            ppe_mean: 0.0,
+            ppe_max: 0.0,
+            peak_rss_mib: 1.0,
+            status: "ok".into(),
+            outcome: Outcome::Completes,
+            message: String::new(),
+            outcome_accepted: true,
+            criterion: "new".into(),
+        }
+    }
+
+    /// Rerunning scenario B alone replaces B's row, keeps A's documented row and order, drops
+    /// the row of a scenario no longer in the suite, and names both commands.
+    #[test]
+    fn merged_table_replaces_only_the_rows_run() {
+        let existing = format!(
+            "Measured by `full` on cpu.\n\n{STABILITY_HEADER}| scenario B | old B |\n| gone | x |\n| scenario A | old A |\n"
+        );
+        let t = merged_stability_table(&suite(), &existing, &["b".into()], &[point("b")], "part");
+        let rows: Vec<&str> = t.lines().filter(|l| l.starts_with("| scenario ")).collect();
+        assert_eq!(rows.len(), 3, "{t}"); // the header and two scenarios
+        assert_eq!(rows[1], "| scenario A | old A |");
+        assert!(rows[2].starts_with("| scenario B | run.dt_s = 2 | new |"), "{t}");
+        assert!(!t.contains("gone") && !t.contains("old B"), "{t}");
+        assert!(t.starts_with("Measured by `full` on cpu; the rows of `b` by `part` on "), "{t}");
+    }
 }
