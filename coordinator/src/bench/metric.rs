@@ -239,7 +239,10 @@ mod tests {
         let points: Vec<(f64, f64)> = (0..4001)
             .map(|i| {
                 let t = i as f64 * 1e-3;
-                (t, 0.2 + 0.01 * (-t).exp() * (2.0 * std::f64::consts::PI * t).sin())
+                (
+                    t,
+                    0.2 + 0.01 * (-t).exp() * (2.0 * std::f64::consts::PI * t).sin(),
+                )
             })
             .collect();
         let early = range_over(&points, 0.0, 1.0).unwrap();

@@ -257,11 +257,7 @@ fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize, cache: &mut RunCa
             }
         }
     }
-    match metric::evaluate(
-        p.metric,
-        &run_dir,
-        second.as_ref().map(|s| s.1.as_path()),
-    ) {
+    match metric::evaluate(p.metric, &run_dir, second.as_ref().map(|s| s.1.as_path())) {
         Ok(e) => point.error = e,
         Err(e) => point.status = format!("no error: {e}"),
     }

@@ -140,7 +140,10 @@ const STABILITY_HEADER: &str = "| scenario | setting | criterion | outcome | mea
 
 /// The table of a stability suite: one row per scenario run (sweep × line × value).
 pub fn stability_table(suite: &Suite, points: &[Point], command: &str) -> String {
-    let mut t = format!("Measured by `{command}` on {}.\n\n{STABILITY_HEADER}", cpu());
+    let mut t = format!(
+        "Measured by `{command}` on {}.\n\n{STABILITY_HEADER}",
+        cpu()
+    );
     for (_, row) in stability_rows(suite, points) {
         t.push_str(&row);
     }
@@ -286,8 +289,14 @@ bound = 0.0
         let rows: Vec<&str> = t.lines().filter(|l| l.starts_with("| scenario ")).collect();
         assert_eq!(rows.len(), 3, "{t}"); // the header and two scenarios
         assert_eq!(rows[1], "| scenario A | old A |");
-        assert!(rows[2].starts_with("| scenario B | run.dt_s = 2 | new |"), "{t}");
+        assert!(
+            rows[2].starts_with("| scenario B | run.dt_s = 2 | new |"),
+            "{t}"
+        );
         assert!(!t.contains("gone") && !t.contains("old B"), "{t}");
-        assert!(t.starts_with("Measured by `full` on cpu; the rows of `b` by `part` on "), "{t}");
+        assert!(
+            t.starts_with("Measured by `full` on cpu; the rows of `b` by `part` on "),
+            "{t}"
+        );
     }
 }
