@@ -4,7 +4,10 @@
 //!
 //! Run: `cargo bench -p fluid-proc --bench isph_throughput`
 //! Environment: `BENCH_STEPS_16K` (default 200), `BENCH_STEPS_128K` (default 100),
-//! `BENCH_PRECONDITIONER` (`multigrid` | `jacobi`), `BENCH_ONLY` (`16k` | `128k`).
+//! `BENCH_PRECONDITIONER` (`multigrid` | `jacobi`), `BENCH_ONLY` (`16k` | `128k`),
+//! `BENCH_SKIN` (`neighbour_skin_over_d`, default 0), `BENCH_PPE_TOLERANCE` (default 1e-6),
+//! `BENCH_SCENE=tank` (water at rest,
+//! 0.4 × 0.2 × 0.2 m in a 0.4 × 0.2 × 0.3 m tank: the same particle counts, no motion).
 //! Prints one row per size: particle-steps per second, the time split by phase, PPE
 //! iterations per step and the peak resident memory of the process.
 
@@ -16,6 +19,12 @@ use fluid_proc::{
 };
 
 fn setup(d: f64, pre: PreconditionerKind) -> FluidSetup {
+    let tank = std::env::var("BENCH_SCENE").as_deref() == Ok("tank");
+    let (tank_max, water_max) = if tank {
+        ([0.4, 0.2, 0.3], [0.4, 0.2, 0.2])
+    } else {
+        ([0.8, 0.2, 0.5], [0.2, 0.2, 0.4])
+    };
     FluidSetup {
         particle_diameter_m: d,
         dt_s: 5e-4,
@@ -24,14 +33,14 @@ fn setup(d: f64, pre: PreconditionerKind) -> FluidSetup {
         gravity_m_s2: [0.0, 0.0, -9.8],
         tank: BoxWalls {
             min_m: [0.0; 3],
-            max_m: [0.8, 0.2, 0.5],
+            max_m: tank_max,
             faces: BoxFaces::default(),
         },
         obstacles: vec![],
         polygons: vec![],
         water: vec![WaterBlock {
             min_m: [0.0; 3],
-            max_m: [0.2, 0.2, 0.4],
+            max_m: water_max,
             initial_velocity_m_s: [0.0; 3],
         }],
         resolved_bodies: vec![],
@@ -41,6 +50,14 @@ fn setup(d: f64, pre: PreconditionerKind) -> FluidSetup {
                 Ok("multiplicative") => MultigridCycle::Multiplicative,
                 _ => MultigridCycle::Additive,
             },
+            neighbour_skin_over_d: std::env::var("BENCH_SKIN")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(0.0),
+            ppe_tolerance: std::env::var("BENCH_PPE_TOLERANCE")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(IsphParams::default().ppe_tolerance),
             ..Default::default()
         },
     }
@@ -79,16 +96,19 @@ fn main() {
         cases.push((0.005, steps("BENCH_STEPS_128K", 100)));
     }
     println!(
-        "threads = {}, preconditioner = {pre:?}, cycle = {}",
+        "threads = {}, preconditioner = {pre:?}, skin = {} d, cycle = {}",
         rayon::current_num_threads(),
+        std::env::var("BENCH_SKIN").unwrap_or_else(|_| "0".into()),
         std::env::var("BENCH_CYCLE").unwrap_or_else(|_| "additive".into())
     );
     println!(
-        "{:>9} {:>6} {:>12} {:>9} | {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} | {:>6} {:>5} | {:>8}",
+        "{:>9} {:>6} {:>12} {:>9} {:>8} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} {:>6} | {:>6} {:>5} | {:>8}",
         "particles",
         "steps",
         "p-steps/s",
         "s/step",
+        "neigh_ms",
+        "searches",
         "neigh%",
         "dens%",
         "fs%",
@@ -105,9 +125,11 @@ fn main() {
         let mut tot = PhaseTimes::default();
         let mut its = 0usize;
         let mut itmax = 0usize;
+        let mut searches = 0usize;
         let t0 = Instant::now();
         for _ in 0..n {
             let st = f.step(5e-4).expect("step");
+            searches += st.neighbour_search as usize;
             tot.add(&st.timings);
             its += st.ppe_iterations;
             itmax = itmax.max(st.ppe_iterations);
@@ -115,11 +137,13 @@ fn main() {
         let wall = t0.elapsed().as_secs_f64();
         let pc = |x: f64| 100.0 * x / tot.total_s();
         println!(
-            "{:>9} {:>6} {:>12.3e} {:>9.4} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>5} | {:>8.0}",
+            "{:>9} {:>6} {:>12.3e} {:>9.4} {:>8.2} {:>8} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>5} | {:>8.0}",
             np,
             n,
             (np * n) as f64 / wall,
             wall / n as f64,
+            1e3 * tot.neighbours_s / n as f64,
+            searches,
             pc(tot.neighbours_s),
             pc(tot.density_s),
             pc(tot.free_surface_s),

@@ -12,6 +12,7 @@ use crate::linalg3::{Sym3, norm2};
 use crate::neighbours::CellList;
 use crate::neighbours::grid::Grid;
 use crate::neighbours::lists::NeighbourLists;
+use crate::neighbours::verlet::VerletState;
 use crate::operators::OpContext;
 use crate::operators::collision;
 #[cfg(test)]
@@ -97,7 +98,7 @@ pub struct Fluid {
     pub(crate) rho0: f64,
     nu: f64,
     pub(crate) gravity: [f64; 3],
-    params: IsphParams,
+    pub(crate) params: IsphParams,
     pub(crate) kernel: Kernel,
     pub(crate) volume: f64,
     mass: f64,
@@ -107,6 +108,7 @@ pub struct Fluid {
     pub(crate) walls: Walls,
     pub(crate) cells: CellList,
     nb: NeighbourLists,
+    verlet: VerletState,
     pub(crate) parts: Particles,
     ws: Workspace,
     body_names: Vec<String>,
@@ -118,6 +120,7 @@ pub struct Fluid {
     tank_closed: [bool; 6],
     initial_volume: f64,
     pub(crate) probe_work: std::sync::Mutex<ProbeWork>,
+    pub(crate) sample_bounds: crate::sampling::SampleBounds,
 }
 
 impl Fluid {
@@ -143,9 +146,19 @@ impl Fluid {
             gmin[k] = t.min_m[k] - re - if closed[2 * k] { 0.0 } else { room };
             gmax[k] = t.max_m[k] + re + if closed[2 * k + 1] { 0.0 } else { room };
         }
-        let grid = Grid::new(gmin, gmax, re);
+        // Cells of edge r_e + skin (the Verlet lists' radius, neighbours::verlet).
+        let skin = prm.neighbour_skin_over_d * d;
+        let grid = Grid::new(gmin, gmax, re + skin);
         let walls = Walls::new(&setup, &grid);
-        let generated = setup.generate_particles()?;
+        let mut generated = setup.generate_particles()?;
+        // Disordered start (params.initial_jitter_over_d; ρ0_ref stays the lattice's).
+        crate::initial_jitter::apply(
+            &mut generated,
+            d,
+            prm.initial_jitter_over_d,
+            prm.initial_jitter_seed,
+            &walls,
+        )?;
         let n = generated.len();
         let mut parts = Particles {
             x: generated.iter().map(|p| p.x).collect(),
@@ -167,6 +180,7 @@ impl Fluid {
         };
         let mut cells = CellList::default();
         cells.rebuild(&grid, &mut parts);
+        let verlet = VerletState::new(skin, &parts.x);
         let ctx_lattice = OpContext {
             kernel: &kernel,
             walls: &walls,
@@ -194,6 +208,7 @@ impl Fluid {
             walls,
             cells,
             nb: NeighbourLists::default(),
+            verlet,
             parts,
             ws: Workspace::default(),
             body_forces: body_names
@@ -213,7 +228,9 @@ impl Fluid {
             tank_closed: closed,
             initial_volume: 0.0,
             probe_work: Default::default(),
+            sample_bounds: Default::default(),
         };
+        fluid.update_sample_bounds();
         fluid.check_dt(setup.dt_s, 0)?;
         fluid.update_near_planes();
         fluid.initial_volume = fluid.n_fluid() as f64 * volume;
@@ -314,13 +331,16 @@ impl Fluid {
         ws.contact.resize(n, [0.0; 3]);
 
         let t0 = Instant::now();
+        let reuse = self.verlet.take_reuse();
         self.nb.build(
             &self.grid,
             &self.cells,
             &self.parts,
             &self.walls,
             self.re,
+            self.verlet.skin,
             self.gravity,
+            !reuse,
         );
         times.neighbours_s += t0.elapsed().as_secs_f64();
 
@@ -359,7 +379,7 @@ impl Fluid {
         }
         let pinned = ws
             .guard
-            .pin_unanchored(&self.nb, &mut ws.dirichlet, &self.parts.x);
+            .pin_unanchored(&self.nb, &mut ws.dirichlet, &self.parts.x, self.re);
         times.free_surface_s += t0.elapsed().as_secs_f64();
 
         let t0 = Instant::now();
@@ -522,9 +542,13 @@ impl Fluid {
         times.rest_s += t0.elapsed().as_secs_f64();
 
         let t0 = Instant::now();
-        self.cells.rebuild(&self.grid, &mut self.parts);
+        if self.verlet.needs_rebuild(&self.parts.x) {
+            self.cells.rebuild(&self.grid, &mut self.parts);
+            self.verlet.sorted(&self.parts.x);
+        }
         self.update_near_planes();
         times.neighbours_s += t0.elapsed().as_secs_f64();
+        self.update_sample_bounds();
 
         self.time += dt;
         self.step = step;
@@ -543,6 +567,8 @@ impl Fluid {
             n_collisions: collisions,
             max_speed_m_s: vmax,
             cfl: vmax * dt / self.d,
+            n_samples_skipped: self.sample_bounds.take_skipped(),
+            neighbour_search: !reuse,
             timings: times,
         })
     }
@@ -575,13 +601,21 @@ impl Fluid {
     pub fn update_diagnostics(&mut self) -> FreeSurfaceCounts {
         let n = self.parts.len();
         self.ws.moment.resize(n, [0.0; 6]);
+        if self.verlet.skin > 0.0 {
+            // Fresh cells for a fresh search (the next step searches again).
+            self.cells.rebuild(&self.grid, &mut self.parts);
+            self.update_near_planes();
+            self.verlet.sorted(&self.parts.x);
+        }
         self.nb.build(
             &self.grid,
             &self.cells,
             &self.parts,
             &self.walls,
             self.re,
+            self.verlet.skin,
             self.gravity,
+            true,
         );
         let ctx = OpContext {
             kernel: &self.kernel,

@@ -29,6 +29,7 @@
 mod error;
 mod fluid;
 mod free_surface;
+mod initial_jitter;
 mod kernel;
 mod linalg3;
 mod neighbours;

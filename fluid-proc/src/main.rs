@@ -238,6 +238,7 @@ impl FluidSolver for IsphParticipant {
             ("surface_candidates".into(), s.n_surface_candidates as f64),
             ("max_speed_m_s".into(), s.max_speed_m_s),
             ("cfl".into(), s.cfl),
+            ("samples_skipped".into(), s.n_samples_skipped as f64),
             ("neighbours_s".into(), t.neighbours_s),
             ("density_s".into(), t.density_s),
             ("free_surface_s".into(), t.free_surface_s),

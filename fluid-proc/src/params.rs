@@ -119,6 +119,20 @@ pub struct IsphParams {
     /// at about 0.4, and the run-up jet after the dam-break impact briefly reaches 0.5 at
     /// d = 5 mm (measured, docs/isph.md).
     pub max_cfl: f64,
+    /// Kernel sum Σ_j V_j W(c − x_j) below which a point's support counts as partial, so that a
+    /// point reaction of eq. (24) is only partly spread at its centroid: the share
+    /// Σ/`reaction_full_support` stays there
+    /// and the rest goes to the sub-member's sampling point, where the fluid that produced the
+    /// drag is (`crate::reactions`). Without it, a centroid reached by a thin toe while its
+    /// sampling point one width upstream is already deep in the flow hands a whole sub-member's
+    /// drag to two or three particles: at d = 5 mm in the paper's 5.1 case they were thrown
+    /// back at 4–7 m/s and the run stopped on the CFL limit at step 343 (docs/isph.md). The
+    /// paper is silent on partial support; 0 gives its literal eq. (24) (everything at the
+    /// centroid whenever any particle is within r_e of it). Default 0.9: below the interior
+    /// lattice sum (the kernel's normalisation ∫W dV = 1; 0.98–1.0 on a lattice, fluid-isph.md
+    /// §5.3), so a fully submerged centroid keeps eq. (24) exactly, while the half support at a
+    /// flat free surface (Σ ≈ 0.5) keeps about half of the force at the centroid.
+    pub reaction_full_support: f64,
     /// Safety-net distance over d: a particle closer than this to a wall after the position
     /// update is put back at this distance and its inward normal velocity removed
     /// (fluid-isph.md §4.3 item 8 suggests 0.25–0.5 d). Default 0.5: a particle stands for a
@@ -127,6 +141,24 @@ pub struct IsphParams {
     /// particles overlap their own images (measured effect on the dam-break front:
     /// `docs/isph.md`).
     pub wall_min_distance_over_d: f64,
+    /// Disordered start (the stability suite's "particles jittered by 0.2 d"): every fluid
+    /// particle's initial position is displaced by a uniform random vector in the cube
+    /// ±`initial_jitter_over_d`·d per axis, then kept at least `wall_min_distance_over_d`·d
+    /// from every wall (`crate::initial_jitter`). The reference density stays the perfect
+    /// lattice's (ρ̂ normalised by the lattice kernel sum, fluid-isph.md §2.3), so the
+    /// disorder is a perturbation of the rest state, not a new rest state. Range [0, 0.5]
+    /// (0.5 d lets neighbours touch). Default 0: the lattice, as in the paper.
+    pub initial_jitter_over_d: f64,
+    /// Seed of the jitter's ChaCha8 generator (platform-independent, so a run is reproducible
+    /// everywhere). Default 2026 (any fixed value; changing it gives another disorder).
+    pub initial_jitter_seed: u64,
+    /// Verlet skin over d (`neighbours::verlet`): the pair lists hold every pair within
+    /// r_e + skin and are reused until a particle has moved more than skin/2; the cells of the
+    /// search have edge r_e + skin. 0 rebuilds every step (lists of radius r_e, the original
+    /// behaviour). Default 0: in the dam break a skin does not pay (searches stay frequent at
+    /// 3 m/s and the larger cells coarsen the multigrid); water at rest gains (16 000-particle
+    /// tank: neighbour phase 19 → 9 ms per step at 0.1 d), docs/isph.md §8.1.
+    pub neighbour_skin_over_d: f64,
     /// Laplacian regularisation η²/h² of F_ij = −W'(r) r/(r² + η²). Morris 1997: 0.01.
     pub laplacian_eta2_over_h2: f64,
     /// Damping ω of the Jacobi smoother of the multigrid preconditioner. 0.6: between the
@@ -166,7 +198,11 @@ impl Default for IsphParams {
             collision_distance_over_d: 0.85,
             collision_restitution: 0.2,
             max_cfl: 1.0,
+            reaction_full_support: 0.9,
             wall_min_distance_over_d: 0.5,
+            initial_jitter_over_d: 0.0,
+            initial_jitter_seed: 2026,
+            neighbour_skin_over_d: 0.0,
             laplacian_eta2_over_h2: 0.01,
             multigrid_smoother_damping: 0.6,
             multigrid_smoothing_sweeps: 1,
@@ -254,6 +290,14 @@ impl IsphParams {
             return Err(invalid("slip_ratio", p.slip_ratio, "must lie in [0, 1]"));
         }
         pos("max_cfl", p.max_cfl)?;
+        if !(p.reaction_full_support.is_finite() && (0.0..=2.0).contains(&p.reaction_full_support))
+        {
+            return Err(invalid(
+                "reaction_full_support",
+                p.reaction_full_support,
+                "must lie in [0, 2]",
+            ));
+        }
         if !(p.wall_min_distance_over_d.is_finite()
             && (0.0..=0.5).contains(&p.wall_min_distance_over_d))
         {
@@ -261,6 +305,22 @@ impl IsphParams {
                 "wall_min_distance_over_d",
                 p.wall_min_distance_over_d,
                 "must lie in [0, 0.5]",
+            ));
+        }
+        if !(p.initial_jitter_over_d.is_finite() && (0.0..=0.5).contains(&p.initial_jitter_over_d))
+        {
+            return Err(invalid(
+                "initial_jitter_over_d",
+                p.initial_jitter_over_d,
+                "must lie in [0, 0.5]",
+            ));
+        }
+        if !(p.neighbour_skin_over_d.is_finite() && (0.0..=1.0).contains(&p.neighbour_skin_over_d))
+        {
+            return Err(invalid(
+                "neighbour_skin_over_d",
+                p.neighbour_skin_over_d,
+                "must lie in [0, 1]",
             ));
         }
         pos("laplacian_eta2_over_h2", p.laplacian_eta2_over_h2)?;
@@ -338,6 +398,14 @@ mod tests {
         };
         let msg = p.validate().unwrap_err().to_string();
         assert!(msg.contains("slip_ratio"), "{msg}");
+        for j in [-0.1, 0.51, f64::NAN] {
+            let p = IsphParams {
+                initial_jitter_over_d: j,
+                ..Default::default()
+            };
+            let msg = p.validate().unwrap_err().to_string();
+            assert!(msg.contains("initial_jitter_over_d"), "{msg}");
+        }
     }
 
     #[test]

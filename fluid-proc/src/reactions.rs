@@ -3,13 +3,18 @@
 //! V_k W(c − x_k) / Σ_j V_j W(c − x_j), so the spread sums to f (fluid-isph.md §5.4: no walls
 //! or images in this normalisation). The forces act as body forces in the next predictor.
 //!
-//! A centroid can have no fluid particle within r_e while its sub-member still feels drag: the
-//! drag comes from the sampling point one member width upstream, which the surge reaches first
-//! (and a thin splash may wet the sampling point but not the centroid). The paper does not say
-//! what eq. (24) does then; dropping the reaction would break Newton's third law across the seam,
-//! so the force is spread in the same way around the fallback point (the sampling point), where
-//! the fluid that produced the drag is. Only if that point has no fluid either (which the drag
-//! model excludes: no fluid there means λ = 0 and no drag) is the force reported as unapplied.
+//! A centroid can have no fluid particle within r_e, or only a few, while its sub-member already
+//! feels the full drag: the drag comes from the sampling point one member width upstream, which
+//! the surge reaches first (and a thin splash may wet the sampling point but not the centroid).
+//! The paper does not say what eq. (24) does then. Dropping the reaction would break Newton's
+//! third law across the seam, and spreading it over the two or three particles of a toe that has
+//! just reached the centroid throws them back (at d = 5 mm in the paper's case 5.1, at 4–7 m/s:
+//! docs/isph.md). So the centroid keeps the share Σ_j V_j W / `reaction_full_support` of the force
+//! (all of it at full support, where this is eq. 24 as written) and the rest is spread in the same
+//! way around the fallback point (the sampling point), where the fluid that produced the drag is;
+//! no particle then takes more than a fully supported kernel would give it. If the fallback point
+//! has no fluid, everything goes to the centroid; only if neither has fluid (which the drag model
+//! excludes: no fluid means λ = 0 and no drag) is the force reported as unapplied.
 
 use crate::error::FluidError;
 use crate::fluid::Fluid;
@@ -24,8 +29,8 @@ pub struct ReactionSummary {
     pub total_applied_n: [f64; 3],
     /// Centroids whose force was spread.
     pub n_applied: usize,
-    /// Indices of reactions spread around their fallback point (no fluid within r_e of the
-    /// centroid).
+    /// Indices of reactions spread wholly or partly around their fallback point (no or only
+    /// partial fluid support within r_e of the centroid).
     pub at_fallback: Vec<usize>,
     /// Indices of reactions with no fluid particle within r_e of the centroid nor of the
     /// fallback point: nothing applied.
@@ -58,6 +63,7 @@ impl Fluid {
         }
         let mut sum = ReactionSummary::default();
         let re2 = self.re * self.re;
+        let full = self.params.reaction_full_support;
         for (ci, ((c0, c1), f)) in centroids.iter().zip(fallbacks).zip(forces).enumerate() {
             let finite = c0.iter().chain(c1).chain(f.iter()).all(|v| v.is_finite());
             if !finite {
@@ -67,43 +73,75 @@ impl Fluid {
                     particle_id: ci as u64,
                 });
             }
-            let support = |c: [f64; 3]| {
-                let mut total_w = 0.0;
-                self.for_each_reaction_target(c, re2, |_, w| total_w += w);
-                total_w
+            let w0 = self.reaction_support(*c0, re2);
+            let w1 = if w0 < full {
+                self.reaction_support(*c1, re2)
+            } else {
+                0.0
             };
-            let (c, total_w) = match support(*c0) {
-                w if w > 0.0 => (c0, w),
-                _ => {
-                    let w = support(*c1);
-                    if w <= 0.0 {
-                        sum.without_support.push(ci);
-                        for k in 0..3 {
-                            sum.unapplied_n[k] += f[k];
-                        }
-                        continue;
+            // Share spread at the centroid: all of it at full support (eq. 24 as written),
+            // Σ/full where the support is partial and the sampling point has fluid to take the
+            // rest, all of it if the sampling point has none (Newton's third law first).
+            let share = match (w0 > 0.0, w1 > 0.0) {
+                (false, false) => {
+                    sum.without_support.push(ci);
+                    for k in 0..3 {
+                        sum.unapplied_n[k] += f[k];
                     }
-                    sum.at_fallback.push(ci);
-                    (c1, w)
+                    continue;
                 }
+                (true, false) => 1.0,
+                (false, true) => 0.0,
+                (true, true) => (w0 / full).min(1.0),
             };
-            let inv = 1.0 / total_w;
             let mut applied = [0.0; 3];
-            let mut targets = std::mem::take(&mut self.parts.body_force);
-            self.for_each_reaction_target(*c, re2, |j, w| {
-                for k in 0..3 {
-                    let fk = f[k] * w * inv;
-                    targets[j][k] += fk;
-                    applied[k] += fk;
-                }
-            });
-            self.parts.body_force = targets;
+            if share > 0.0 {
+                self.spread_reaction(*c0, re2, f, share / w0, &mut applied);
+            }
+            if share < 1.0 {
+                sum.at_fallback.push(ci);
+                self.spread_reaction(*c1, re2, f, (1.0 - share) / w1, &mut applied);
+            }
             for k in 0..3 {
                 sum.total_applied_n[k] += applied[k];
             }
             sum.n_applied += 1;
         }
         Ok(sum)
+    }
+
+    /// The body forces the pending point reactions put on each particle (in the current
+    /// particle order, as [`Fluid::particles`]), N.
+    pub fn pending_reaction_forces_n(&self) -> &[[f64; 3]] {
+        &self.parts.body_force
+    }
+
+    /// Σ_j V_j W(c − x_j) over the reaction targets of `c`.
+    fn reaction_support(&self, c: [f64; 3], re2: f64) -> f64 {
+        let mut total_w = 0.0;
+        self.for_each_reaction_target(c, re2, |_, w| total_w += w);
+        total_w
+    }
+
+    /// Adds `scale` · V_k W(c − x_k) · `f` to the body force of every reaction target k of `c`
+    /// (eq. 24 with `scale` = share / Σ_j V_j W), accumulating the applied sum.
+    fn spread_reaction(
+        &mut self,
+        c: [f64; 3],
+        re2: f64,
+        f: &[f64; 3],
+        scale: f64,
+        applied: &mut [f64; 3],
+    ) {
+        let mut targets = std::mem::take(&mut self.parts.body_force);
+        self.for_each_reaction_target(c, re2, |j, w| {
+            for k in 0..3 {
+                let fk = f[k] * w * scale;
+                targets[j][k] += fk;
+                applied[k] += fk;
+            }
+        });
+        self.parts.body_force = targets;
     }
 
     /// Fluid particles within r_e of `c` (not behind a thin wall), with weight V W.

@@ -2,6 +2,15 @@
 //! interpolation of velocity and pressure at arbitrary points, and λ_min of the moment matrix
 //! centred on the point itself, m(x) = Σ_j V (x_j − x) ⊗ ∇_x W(x − x_j) (no self term), with
 //! the wall images of the neighbours included so both are correct next to walls.
+//!
+//! Points that are clearly outside the fluid are answered without a neighbour search: a point
+//! at least r_e outside the bounding box of all particles (fluid and solid, updated after every
+//! position update) along some axis has no particle within r_e, so the search would return
+//! v = 0, λ = 0 anyway; the shortcut gives exactly that answer and is counted
+//! ([`crate::StepStats::n_samples_skipped`]). A tall member mostly above the water is the case
+//! it is for: most of its sample points are above the box.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
@@ -19,7 +28,59 @@ pub struct PointSample {
     pub n_neighbours: usize,
 }
 
+/// Bounding box of the particles (fluid and solid) after the last position update, and the
+/// number of sample points answered from it since the last step's statistics.
+#[derive(Debug, Default)]
+pub(crate) struct SampleBounds {
+    min: [f64; 3],
+    max: [f64; 3],
+    skipped: AtomicUsize,
+}
+
+impl SampleBounds {
+    /// Points skipped since the last call; resets the count.
+    pub(crate) fn take_skipped(&self) -> usize {
+        self.skipped.swap(0, Ordering::Relaxed)
+    }
+}
+
 impl Fluid {
+    /// Recomputes the particles' bounding box (call after every position update).
+    pub(crate) fn update_sample_bounds(&mut self) {
+        let (min, max) = self
+            .parts
+            .x
+            .par_iter()
+            .fold(
+                || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+                |(mut lo, mut hi), x| {
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(x[k]);
+                        hi[k] = hi[k].max(x[k]);
+                    }
+                    (lo, hi)
+                },
+            )
+            .reduce(
+                || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+                |(a, b), (c, d)| {
+                    (
+                        [a[0].min(c[0]), a[1].min(c[1]), a[2].min(c[2])],
+                        [b[0].max(d[0]), b[1].max(d[1]), b[2].max(d[2])],
+                    )
+                },
+            );
+        self.sample_bounds.min = min;
+        self.sample_bounds.max = max;
+    }
+
+    /// Whether `x` lies at least r_e outside the particles' bounding box along some axis, so
+    /// that no particle is within r_e of it (the kernel support is open: r < r_e).
+    fn clearly_outside(&self, x: [f64; 3]) -> bool {
+        let b = &self.sample_bounds;
+        (0..3).any(|k| x[k] <= b.min[k] - self.re || x[k] >= b.max[k] + self.re)
+    }
+
     /// Visits the real particles (not blocked by thin walls) and their wall images within r_e
     /// of `x`: `f(j, rel, image_mask)` with rel = x − x_j (or x − x_j' for an image).
     fn for_each_support(&self, x: [f64; 3], mut f: impl FnMut(usize, [f64; 3], Option<u8>)) {
@@ -50,6 +111,10 @@ impl Fluid {
     }
 
     fn sample_one(&self, x: [f64; 3]) -> PointSample {
+        if self.clearly_outside(x) {
+            self.sample_bounds.skipped.fetch_add(1, Ordering::Relaxed);
+            return PointSample::default();
+        }
         let k = &self.kernel;
         let vol = self.volume;
         let cell = self.grid.cell_of(x);
@@ -89,7 +154,8 @@ impl Fluid {
 
     /// §5: samples velocity and λ_min at `points` on the current state into `out`
     /// (same length; extra entries of `out` are left alone). Points outside every particle's
-    /// support get v = 0, λ = 0.
+    /// support get v = 0, λ = 0 (without a neighbour search when they are at least r_e
+    /// outside the particles' bounding box; module doc).
     pub fn sample(&self, points: &[[f64; 3]], out: &mut [PointSample]) {
         out.par_iter_mut()
             .zip(points.par_iter())
@@ -99,6 +165,9 @@ impl Fluid {
     /// Shepard-interpolated pressure at `point` (images carry the hydrostatic image pressure
     /// p_j + ρ0 g·(x_j' − x_j)), Pa; 0 outside the fluid.
     pub fn pressure_at(&self, point: [f64; 3]) -> f64 {
+        if self.clearly_outside(point) {
+            return 0.0;
+        }
         let k = &self.kernel;
         let mut s = 0.0;
         let mut sp = 0.0;

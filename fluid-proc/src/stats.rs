@@ -69,6 +69,12 @@ pub struct StepStats {
     pub max_speed_m_s: f64,
     /// CFL number max|v| dt/d after the step (the next step is refused above `max_cfl`).
     pub cfl: f64,
+    /// Sample points answered since the previous step without a neighbour search, because
+    /// they lay at least r_e outside the particles' bounding box (`Fluid::sample`).
+    pub n_samples_skipped: usize,
+    /// Whether this step searched the neighbour pairs (always without a Verlet skin; with one,
+    /// only after a particle moved more than skin/2).
+    pub neighbour_search: bool,
     /// Phase timings.
     pub timings: PhaseTimes,
 }

@@ -129,6 +129,66 @@ fn point_reactions_spread_sums_exactly_to_the_input() {
     assert!(matches!(e, FluidError::LengthMismatch { .. }));
 }
 
+/// A centroid that only a thin layer of fluid reaches (one particle d above the top layer, its
+/// kernel sum far below full support) while its sampling point is deep in the water: the
+/// centroid keeps the share Σ/`reaction_full_support` and the sampling point takes the rest, so
+/// the total is exact (1e-12) and no particle takes more than a fully supported centroid would
+/// give it (module docs of `reactions`); with `reaction_full_support = 0` (the paper's literal
+/// eq. 24) the whole force lands on the few top-layer particles near the centroid: measured
+/// 2.5 times the largest full-support share per particle (bound 2: a thin toe of the dam break
+/// has even fewer particles in reach).
+#[test]
+fn point_reaction_at_a_thin_toe_is_shared_with_the_sampling_point() {
+    let d = 0.01;
+    let largest = |f: &Fluid| {
+        f.pending_reaction_forces_n()
+            .iter()
+            .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+            .fold(0.0, f64::max)
+    };
+    let force = [[1.0, 0.0, 0.0]];
+    // Fully submerged centroid: the reference of what one particle takes at full support.
+    let mut f = at_rest(d);
+    let s = f
+        .set_point_reactions(&[[0.1, 0.1, 0.05]], &[[0.05, 0.1, 0.05]], &force)
+        .unwrap();
+    assert!(s.at_fallback.is_empty(), "{s:?}");
+    let full = largest(&f);
+    // Toe: the top layer is at z = 0.095; the centroid 1.5 d above it.
+    let toe = [[0.1, 0.1, 0.095 + 1.5 * d]];
+    let s = f
+        .set_point_reactions(&toe, &[[0.05, 0.1, 0.05]], &force)
+        .unwrap();
+    assert_eq!(s.at_fallback, vec![0]);
+    assert!((s.total_applied_n[0] - 1.0).abs() < 1e-12, "{s:?}");
+    assert!(s.total_applied_n[1].abs() < 1e-12 && s.total_applied_n[2].abs() < 1e-12);
+    let shared = largest(&f);
+    assert!(shared <= full * (1.0 + 1e-9), "{shared} > {full}");
+    // The paper's literal form: everything on the particles near the toe centroid.
+    let literal = IsphParams {
+        reaction_full_support: 0.0,
+        ..IsphParams::default()
+    };
+    let setup = scene(
+        d,
+        [0.2, 0.2, 0.2],
+        block([0.0; 3], [0.2, 0.2, 0.1]),
+        literal,
+    );
+    let mut g = Fluid::new(setup).unwrap();
+    g.update_diagnostics();
+    let s = g
+        .set_point_reactions(&toe, &[[0.05, 0.1, 0.05]], &force)
+        .unwrap();
+    assert!(s.at_fallback.is_empty());
+    assert!((s.total_applied_n[0] - 1.0).abs() < 1e-12);
+    let concentrated = largest(&g);
+    println!(
+        "largest particle force: full support {full:.4e} N, shared {shared:.4e} N, literal eq. 24 {concentrated:.4e} N"
+    );
+    assert!(concentrated > 2.0 * full, "{concentrated} vs {full}");
+}
+
 /// The surge-front and column-height probes read the initial column exactly (particle faces:
 /// centres ± d/2), and particle ids survive the per-step reordering.
 #[test]
@@ -199,4 +259,47 @@ fn invalid_input_and_failures_are_reported() {
         "{e}"
     );
     assert!(e.to_string().contains("did not converge"));
+}
+
+/// Sample points clearly outside the fluid (at least r_e beyond the particles' bounding box)
+/// are answered without a neighbour search: exactly v = 0, λ = 0, no neighbours, and counted
+/// in the next step's `n_samples_skipped`; a point 1.5 d above a top-layer particle (inside r_e of
+/// it, so the search runs) still sees the water below: the block's uniform velocity
+/// (0.3, 0, 0) m/s to 1e-12 (Shepard interpolation of a uniform field) and 0 < λ < 0.2.
+#[test]
+fn points_beyond_the_fluid_box_skip_the_search() {
+    let d = 0.01;
+    let mut water = block([0.0; 3], [0.2, 0.2, 0.1]);
+    water.initial_velocity_m_s = [0.3, 0.0, 0.0];
+    let mut f = Fluid::new(scene(d, [0.2, 0.2, 0.2], water, IsphParams::default())).unwrap();
+    let re = f.influence_radius_m();
+    let z_top = 0.1 - 0.5 * d;
+    let pts = [
+        [0.105, 0.105, z_top + 1.5 * d],
+        [0.1, 0.1, z_top + re + 1e-9],
+        [0.1, 0.1, 0.19],
+        [-re - 0.5 * d, 0.1, 0.05],
+    ];
+    let mut out = [PointSample {
+        velocity_m_s: [9.0; 3],
+        lambda_min: 9.0,
+        n_neighbours: 9,
+    }; 4];
+    f.sample(&pts, &mut out);
+    let inside = out[0];
+    assert!(inside.n_neighbours > 0);
+    assert!(
+        inside.lambda_min > 0.0 && inside.lambda_min < 0.2,
+        "{inside:?}"
+    );
+    for (c, e) in inside.velocity_m_s.iter().zip([0.3, 0.0, 0.0]) {
+        assert!((c - e).abs() < 1e-12, "{inside:?}");
+    }
+    for o in &out[1..] {
+        assert_eq!(*o, PointSample::default());
+    }
+    let st = f.step(5e-4).unwrap();
+    assert_eq!(st.n_samples_skipped, 3);
+    let st = f.step(5e-4).unwrap();
+    assert_eq!(st.n_samples_skipped, 0);
 }

@@ -80,3 +80,60 @@ fn hydrostatic_tank_at_rest_after_one_second() {
         "{p_mid}"
     );
 }
+
+/// Jittered start (stability suite: particles displaced by up to 0.2 d per axis,
+/// `initial_jitter_over_d = 0.2`), the same tank, 0.5 s. What is checked is stability, not
+/// rest: no NaN, no particle lost (`step` errors otherwise), every particle inside the tank,
+/// the pressure below 2 r_e from the surface within 25 % of ρ g H of ρ g (z_s − z) (z_s the
+/// mean height of the free-surface particles: the jittered surface has no single top layer),
+/// and max |v| below √(gH) (the long-wave speed: a tank at rest whose particles move faster is
+/// breaking up). Measured (docs/isph.md §2.6): the tank does NOT return to rest; the disorder
+/// persists (ISPH without particle shifting has no mechanism that restores order) and drives a
+/// noisy motion with max |v| 0.2–0.6 m/s over 1 s, mostly at the side walls, and a pressure
+/// error of 14 % of ρ g H at 0.5 s. With a 0.05 d jitter max |v| stays near 1e-2 m/s.
+#[test]
+fn hydrostatic_tank_jittered_start_stays_bounded() {
+    let d = 0.01;
+    let h = 0.1;
+    let params = IsphParams {
+        initial_jitter_over_d: 0.2,
+        ..IsphParams::default()
+    };
+    let setup = scene(d, [0.2, 0.1, 0.15], block([0.0; 3], [0.2, 0.1, h]), params);
+    let mut f = Fluid::new(setup).unwrap();
+    let n = f.particles().id.len();
+    let dt = 5e-4;
+    let mut vmax_run: f64 = 0.0;
+    for s in 0..1000 {
+        let st = f.step(dt).unwrap_or_else(|e| panic!("step {s}: {e}"));
+        vmax_run = vmax_run.max(st.max_speed_m_s);
+    }
+    let re = f.influence_radius_m();
+    let view = f.particles();
+    assert_eq!(view.id.len(), n);
+    let (zs, ns) = view
+        .positions_m
+        .iter()
+        .zip(view.free_surface)
+        .filter(|(_, fs)| **fs)
+        .fold((0.0, 0usize), |(s, k), (x, _)| (s + x[2], k + 1));
+    let z_s = zs / ns as f64;
+    let rgh = 1000.0 * G * h;
+    let mut max_err: f64 = 0.0;
+    for (x, p) in view.positions_m.iter().zip(view.pressure_pa) {
+        assert!(x.iter().all(|c| c.is_finite()) && p.is_finite());
+        assert!(
+            (0..3).all(|k| x[k] > 0.0 && x[k] < [0.2, 0.1, 0.15][k]),
+            "{x:?}"
+        );
+        if z_s - x[2] > 2.0 * re {
+            max_err = max_err.max((p - 1000.0 * G * (z_s - x[2])).abs());
+        }
+    }
+    println!(
+        "jittered tank at 0.5 s: pressure error {:.2} % of rho g H, max |v| over the run {vmax_run:.3e} m/s, surface at {z_s:.4} m ({ns} particles)",
+        100.0 * max_err / rgh
+    );
+    assert!(max_err < 0.25 * rgh, "pressure error {max_err} Pa");
+    assert!(vmax_run < (G * h).sqrt(), "max |v| = {vmax_run}");
+}

@@ -47,6 +47,10 @@ pub(crate) struct NeighbourLists {
     pub img_ptr: Vec<u32>,
     /// Image entries.
     pub img: Vec<ImageEntry>,
+    /// Verlet candidates (pairs within r_e + skin at the last search; CSR), when a skin is
+    /// used ([`super::verlet`]).
+    cand_ptr: Vec<u32>,
+    cand_col: Vec<u32>,
     blocks: Vec<BlockBuf>,
 }
 
@@ -76,7 +80,13 @@ impl NeighbourLists {
         self.img_ptr[i] as usize..self.img_ptr[i + 1] as usize
     }
 
-    /// Rebuilds the lists for the current positions (cells must be up to date).
+    /// Rebuilds the lists (pairs within `re`, self included, and their wall images) for the
+    /// current positions. Without a skin (`skin == 0`) the pairs are searched in the cells,
+    /// which must be up to date. With a skin ([`super::verlet`]) the pairs are taken from the
+    /// Verlet candidates (pairs within re + skin), which are searched first when `search` is
+    /// set (the cells must then be up to date) and otherwise reused: the particles have moved
+    /// less than skin/2 since and have not been re-sorted.
+    #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,
         grid: &Grid,
@@ -84,14 +94,44 @@ impl NeighbourLists {
         parts: &Particles,
         walls: &Walls,
         re: f64,
+        skin: f64,
         gravity: [f64; 3],
+        search: bool,
+    ) {
+        let n = parts.len();
+        if skin > 0.0 {
+            if search || self.cand_ptr.len() != n + 1 {
+                self.build_pass(grid, cells, parts, walls, re + skin, gravity, false, false);
+                std::mem::swap(&mut self.cand_ptr, &mut self.row_ptr);
+                std::mem::swap(&mut self.cand_col, &mut self.col);
+            }
+            self.build_pass(grid, cells, parts, walls, re, gravity, true, true);
+        } else {
+            self.build_pass(grid, cells, parts, walls, re, gravity, false, true);
+        }
+    }
+
+    /// One pass: pairs within `radius` from the cell search or (`from_candidates`) from the
+    /// Verlet candidates, and the wall images when `images` is set.
+    #[allow(clippy::too_many_arguments)]
+    fn build_pass(
+        &mut self,
+        grid: &Grid,
+        cells: &CellList,
+        parts: &Particles,
+        walls: &Walls,
+        radius: f64,
+        gravity: [f64; 3],
+        from_candidates: bool,
+        images: bool,
     ) {
         let n = parts.len();
         let nb = n.div_ceil(BLOCK);
         self.blocks.resize_with(nb, BlockBuf::default);
-        let re2 = re * re;
+        let re2 = radius * radius;
         let x = &parts.x;
         let near = &parts.near;
+        let (cand_ptr, cand_col) = (&self.cand_ptr, &self.cand_col);
         self.blocks.par_iter_mut().enumerate().for_each(|(b, buf)| {
             let (i0, i1) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
             buf.col.clear();
@@ -105,24 +145,37 @@ impl NeighbourLists {
                 let check_block = walls.cell_has_blockers(cell);
                 let start = buf.col.len();
                 let mut self_local = u32::MAX;
-                cells.for_each_run(grid, grid.coords(xi), |a, bnd| {
-                    for (j, xj) in x[a..bnd].iter().enumerate() {
-                        let j = a + j;
-                        if norm2(sub(xi, *xj)) < re2 {
-                            if j == i {
+                if from_candidates {
+                    // Thin-wall blocking was tested when the candidates were searched.
+                    let (r0, r1) = (cand_ptr[i] as usize, cand_ptr[i + 1] as usize);
+                    for &j in &cand_col[r0..r1] {
+                        if norm2(sub(xi, x[j as usize])) < re2 {
+                            if j as usize == i {
                                 self_local = (buf.col.len() - start) as u32;
-                            } else if check_block && walls.blocked(cell, xi, *xj) {
-                                continue;
                             }
-                            buf.col.push(j as u32);
+                            buf.col.push(j);
                         }
                     }
-                });
+                } else {
+                    cells.for_each_run(grid, grid.coords(xi), |a, bnd| {
+                        for (j, xj) in x[a..bnd].iter().enumerate() {
+                            let j = a + j;
+                            if norm2(sub(xi, *xj)) < re2 {
+                                if j == i {
+                                    self_local = (buf.col.len() - start) as u32;
+                                } else if check_block && walls.blocked(cell, xi, *xj) {
+                                    continue;
+                                }
+                                buf.col.push(j as u32);
+                            }
+                        }
+                    });
+                }
                 buf.counts.push((buf.col.len() - start) as u32);
                 buf.self_local.push(self_local);
                 let img_start = buf.img.len();
                 let ni = &near[i];
-                if !ni.is_empty() {
+                if images && !ni.is_empty() {
                     for k in start..buf.col.len() {
                         let j = buf.col[k] as usize;
                         let xj = x[j];

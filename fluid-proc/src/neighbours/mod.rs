@@ -4,6 +4,7 @@
 
 pub(crate) mod grid;
 pub(crate) mod lists;
+pub(crate) mod verlet;
 
 use rayon::prelude::*;
 

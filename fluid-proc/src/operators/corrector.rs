@@ -25,8 +25,13 @@ pub(crate) fn pressure_gradient(
     let xi = parts.x[i];
     let mut pi = parts.p[i];
     if min_reference {
+        let re2 = k.support() * k.support();
         for &j in &nb.col[nb.row(i)] {
-            pi = pi.min(parts.p[j as usize]);
+            // Neighbours within r_e only (a Verlet list also holds pairs up to r_e + skin).
+            let xj = parts.x[j as usize];
+            if norm2([xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]]) < re2 {
+                pi = pi.min(parts.p[j as usize]);
+            }
         }
         for e in &nb.img[nb.img_row(i)] {
             let j = nb.col[e.slot as usize] as usize;

@@ -4,7 +4,7 @@
 //! ```text
 //! a_ij = 2 V F_ij  (+ 2 V F(|x_i − x_j'|) per admitted wall image of j)
 //! K_ii = Σ_{j≠i} a_ij,   K_ij = −a_ij for unknown j (Dirichlet j: p_j = 0)
-//! b_i  = (ρ0/Δt) ⟨∇·v*⟩_i + α_d (ρ0 − ρ̂_i)/Δt²   (images: v*' = T(v* − Δt g) + Δt g)
+//! b_i  = (ρ0/Δt) ⟨∇·v*⟩_i + α_d (ρ0 − ρ̂_i)/Δt²   (images: v*' = R(v* − Δt g) + Δt g, R the mirror)
 //! r_i  = −b_i + Σ_images a_ij' ρ0 g·(x_j' − x_j)     (hydrostatic image pressure, §4.3)
 //! ```
 //!
@@ -120,13 +120,16 @@ impl PpeSystem {
                     // pressure is p_j + ρ0 g·(x_j' − x_j)), so it falls with gravity like the
                     // real fluid: only the flow part v* − Δt g is mirrored. Mirroring all of v*
                     // would impose the wall's gravity load twice (once through the velocity
-                    // jump, once through the image pressure).
+                    // jump, once through the image pressure). The map is the mirror (normal
+                    // reversed) whatever the slip ratio: the divergence is about
+                    // impermeability only (fluid-isph.md §4.3 item 5; the slip ratio is a
+                    // viscous-term matter, item 6).
                     let vf = [
                         vstar[j][0] - inp.gdt[0],
                         vstar[j][1] - inp.gdt[1],
                         vstar[j][2] - inp.gdt[2],
                     ];
-                    let m = walls.transform_velocity(near, e.mask, vf);
+                    let m = walls.mirror_velocity(near, e.mask, vf);
                     let vj = [m[0] + inp.gdt[0], m[1] + inp.gdt[1], m[2] + inp.gdt[2]];
                     let gf = k.grad_factor(r);
                     div += vol

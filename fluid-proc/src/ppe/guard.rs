@@ -3,6 +3,7 @@
 //! singular on it. Such blobs are found by union–find over the neighbour graph, and the
 //! highest particle of each is pinned to p = 0 (a gauge choice, as for a closed, full tank).
 
+use crate::linalg3::{norm2, sub};
 use crate::neighbours::lists::NeighbourLists;
 
 /// Reusable union–find buffers.
@@ -24,13 +25,17 @@ impl BlobGuard {
     }
 
     /// Marks one particle per unanchored blob as Dirichlet; returns how many were pinned.
+    /// Two particles are connected when they are closer than `re` (the interaction radius;
+    /// a Verlet list also holds pairs up to r_e + skin).
     pub fn pin_unanchored(
         &mut self,
         nb: &NeighbourLists,
         dirichlet: &mut [bool],
         x: &[[f64; 3]],
+        re: f64,
     ) -> usize {
         let n = dirichlet.len();
+        let re2 = re * re;
         self.parent.clear();
         self.parent.extend(0..n as u32);
         for i in 0..n {
@@ -38,7 +43,11 @@ impl BlobGuard {
                 continue;
             }
             for &j in &nb.col[nb.row(i)] {
-                if (j as usize) <= i || dirichlet[j as usize] {
+                // Pairs of a Verlet list beyond r_e do not interact (zero matrix entries).
+                if (j as usize) <= i
+                    || dirichlet[j as usize]
+                    || norm2(sub(x[i], x[j as usize])) >= re2
+                {
                     continue;
                 }
                 let a = Self::find(&mut self.parent, i as u32);
@@ -57,7 +66,7 @@ impl BlobGuard {
                 continue;
             }
             for &j in &nb.col[nb.row(i)] {
-                if !dirichlet[j as usize] {
+                if !dirichlet[j as usize] && norm2(sub(x[i], x[j as usize])) < re2 {
                     let r = Self::find(&mut self.parent, j);
                     self.anchored[r as usize] = true;
                 }

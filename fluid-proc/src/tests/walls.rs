@@ -7,6 +7,17 @@ use crate::params::KernelKind;
 use crate::setup::{BoxFaces, BoxObstacle, BoxWalls, WaterBlock};
 
 fn tank(kernel: KernelKind, faces: BoxFaces, obstacles: Vec<BoxObstacle>) -> Fluid {
+    tank_with(
+        faces,
+        obstacles,
+        IsphParams {
+            kernel,
+            ..Default::default()
+        },
+    )
+}
+
+fn tank_with(faces: BoxFaces, obstacles: Vec<BoxObstacle>, params: IsphParams) -> Fluid {
     let setup = FluidSetup {
         particle_diameter_m: 1.0,
         dt_s: 1e-3,
@@ -26,10 +37,7 @@ fn tank(kernel: KernelKind, faces: BoxFaces, obstacles: Vec<BoxObstacle>) -> Flu
             initial_velocity_m_s: [0.0; 3],
         }],
         resolved_bodies: vec![],
-        params: IsphParams {
-            kernel,
-            ..Default::default()
-        },
+        params,
     };
     let mut f = Fluid::new(setup).unwrap();
     f.update_diagnostics();
@@ -205,5 +213,68 @@ fn polygon_floor_acts_like_the_tank_floor() {
             "{x:?}"
         );
         assert!(!f.parts.free_surface[i]);
+    }
+}
+
+/// fluid-isph.md §4.3 items 5–6: the divergence of v* mirrors the wall-normal velocity only,
+/// whatever the slip ratio. A sheet accelerating along a no-slip floor, v* = (c x, 0, 0), has
+/// ∇·v* = c everywhere; with the slip map in the divergence (the defect of docs/isph.md §10) the
+/// floor images reversed v_x and the first layer read a spurious source of the order of c
+/// itself. Checked: the PPE right-hand side of the first three layers above the floor is the
+/// same with s = 0 as with s = 1 (to round-off, 1e-12 relative) and equals that of an interior
+/// particle (z = 5.5 d) within 5e-4 relative (measured 1.9e-4 in the first layer: the images
+/// complete the lattice support up to the admission rule's edge at r_e from the wall).
+#[test]
+fn divergence_images_ignore_slip_ratio_fluid_isph_4_3() {
+    let floor_only = BoxFaces {
+        x_min: false,
+        x_max: false,
+        y_min: false,
+        y_max: false,
+        z_min: true,
+        z_max: false,
+    };
+    let c = 50.0;
+    let mut rhs = Vec::new();
+    for slip_ratio in [0.0, 1.0] {
+        let f = tank_with(
+            floor_only,
+            vec![],
+            IsphParams {
+                slip_ratio,
+                ..Default::default()
+            },
+        );
+        let n = f.parts.len();
+        let vstar: Vec<[f64; 3]> = f.parts.x.iter().map(|x| [c * x[0], 0.0, 0.0]).collect();
+        let dirichlet: Vec<bool> = f.parts.free_surface.clone();
+        let ctx = OpContext {
+            kernel: &f.kernel,
+            walls: &f.walls,
+            volume: f.volume,
+            rho0: f.rho0,
+        };
+        let inp = AssemblyInput {
+            dt: 1e-3,
+            alpha: 0.0,
+            gdt: [0.0; 3],
+            relax_min_lambda: 0.9,
+        };
+        let mut sys = PpeSystem::default();
+        sys.assemble(&ctx, &inp, &f.nb, &f.parts, &vstar, &dirichlet);
+        assert_eq!(sys.rhs.len(), n);
+        let at = |z: f64| sys.rhs[find(&f, [6.5, 6.5, z])];
+        let interior = at(5.5);
+        assert!(interior.abs() > 1.0, "{interior}");
+        rhs.push((interior, [at(0.5), at(1.5), at(2.5)]));
+    }
+    let (interior, free_slip) = rhs[1];
+    let no_slip = rhs[0].1;
+    for (a, b) in no_slip.iter().zip(&free_slip) {
+        assert!((a - b).abs() < 1e-12 * interior.abs(), "{a} vs {b}");
+        assert!(
+            (a - interior).abs() < 5e-4 * interior.abs(),
+            "{a} vs {interior}"
+        );
     }
 }

@@ -68,6 +68,9 @@ pub(crate) struct Walls {
     re: f64,
     min_distance: f64,
     slip: f64,
+    /// Half the Verlet skin, m: between list builds a particle may be this far from the cell
+    /// it was sorted into, so the per-cell face candidates reach this much farther.
+    half_skin: f64,
     // Per grid cell: candidate faces and blockers (CSR).
     cell_face_ptr: Vec<u32>,
     cell_faces: Vec<u16>,
@@ -168,6 +171,7 @@ impl Walls {
             re,
             min_distance: setup.params.wall_min_distance_over_d * d,
             slip: setup.params.slip_ratio,
+            half_skin: 0.5 * setup.params.neighbour_skin_over_d * d,
             cell_face_ptr: Vec::new(),
             cell_faces: Vec::new(),
             cell_block_ptr: Vec::new(),
@@ -179,7 +183,7 @@ impl Walls {
 
     fn build_cell_candidates(&mut self, grid: &Grid) {
         let half_diag = 0.5 * 3f64.sqrt() * grid.cell;
-        let reach = self.re + half_diag + 1e-12;
+        let reach = self.re + half_diag + self.half_skin + 1e-12;
         self.cell_face_ptr = vec![0];
         self.cell_block_ptr = vec![0];
         for cz in 0..grid.dims[2] {
@@ -268,12 +272,30 @@ impl Walls {
         x
     }
 
-    /// Applies the image-velocity maps (slip ratio) of `mask` to a velocity.
+    /// Applies the viscous image-velocity maps (slip ratio s, fluid-isph.md §4.3 item 6:
+    /// v' = −v_n + (2s − 1) v_t) of `mask` to a velocity. For the viscous term and the
+    /// sampled velocity only; impermeability uses [`Walls::mirror_velocity`].
     #[inline]
-    pub fn transform_velocity(&self, near: &NearPlanes, mask: u8, mut v: [f64; 3]) -> [f64; 3] {
+    pub fn transform_velocity(&self, near: &NearPlanes, mask: u8, v: [f64; 3]) -> [f64; 3] {
+        self.map_velocity(near, mask, v, self.slip)
+    }
+
+    /// Applies the mirror reflections of `mask` to a velocity (normal component reversed,
+    /// tangential copied, whatever the slip ratio): the image velocity of the divergence of
+    /// v* (fluid-isph.md §4.3 item 5, "mirrored velocities, so the wall is impermeable in the
+    /// PPE source"). The slip ratio acts in the viscous term only (§4.3 item 6): with the
+    /// slip map here, a no-slip floor read a sheet accelerating along it as a divergence
+    /// source of 2 v_t·∇W per image (docs/isph.md §10).
+    #[inline]
+    pub fn mirror_velocity(&self, near: &NearPlanes, mask: u8, v: [f64; 3]) -> [f64; 3] {
+        self.map_velocity(near, mask, v, 1.0)
+    }
+
+    #[inline(always)]
+    fn map_velocity(&self, near: &NearPlanes, mask: u8, mut v: [f64; 3], slip: f64) -> [f64; 3] {
         for b in 0..near.n as usize {
             if mask & (1 << b) != 0 {
-                v = self.faces[near.ids[b] as usize].image_velocity(v, self.slip);
+                v = self.faces[near.ids[b] as usize].image_velocity(v, slip);
             }
         }
         v
