@@ -281,12 +281,11 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
         eprintln!("error: {}: no sweep named `{unknown}`", o.suite.display());
         return EXIT_INVALID;
     }
-    if suite.kind == SuiteKind::Stability
-        && o.docs
-        && (!o.only.is_empty() || o.max_values.is_some())
-    {
+    // With --only, the documented rows of the scenarios run are replaced and the others kept;
+    // --max-values would leave a scenario's other rows out.
+    if suite.kind == SuiteKind::Stability && o.docs && o.max_values.is_some() {
         eprintln!(
-            "error: {}: --docs rewrites the whole stability table: run it without --only and --max-values",
+            "error: {}: --docs rewrites the stability rows of every scenario run: run it without --max-values",
             o.suite.display()
         );
         return EXIT_INVALID;
