@@ -368,6 +368,7 @@ impl Fluid {
             volume: self.volume,
             normal: prm.surface_normal,
             scan_eigen_direction: prm.scan_eigen_direction,
+            scan_ignores_splash: prm.scan_ignores_splash,
         };
         let fs = marrone2010::detect(&mp, &self.kernel, &self.nb, &mut self.parts, &ws.moment);
         {
@@ -637,6 +638,7 @@ impl Fluid {
             volume: self.volume,
             normal: self.params.surface_normal,
             scan_eigen_direction: self.params.scan_eigen_direction,
+            scan_ignores_splash: self.params.scan_ignores_splash,
         };
         marrone2010::detect(
             &mp,

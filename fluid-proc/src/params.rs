@@ -86,6 +86,12 @@ pub struct IsphParams {
     /// toward an edge of the free surface, whose particles then fill the umbrella of face
     /// particles next to it; measured in `docs/isph.md`).
     pub scan_eigen_direction: bool,
+    /// Stage-2 scan: splash particles (λ_j ≤ `lambda_splash`, free surface by stage 1 of
+    /// Marrone et al. 2010) do not cover a candidate's umbrella (an addition to Marrone et al.
+    /// 2010: a detached droplet above a surface particle made it a PPE unknown with a one-sided
+    /// support, whose negative pressure then threw it off the water; the sloshing tank blew up
+    /// at the side-wall corners, `docs/isph.md` §2.7). Default true; false is Marrone's scan.
+    pub scan_ignores_splash: bool,
     /// Wall slip ratio s: 1 = free slip, 0 = no slip (fluid-isph.md §4.3 item 6).
     /// Paper Table 1: 1.0.
     pub slip_ratio: f64,
@@ -189,6 +195,7 @@ impl Default for IsphParams {
             scan_length_over_d: 1.2,
             surface_normal: SurfaceNormal::KernelGradient,
             scan_eigen_direction: true,
+            scan_ignores_splash: true,
             slip_ratio: 1.0,
             viscous: true,
             corrected_gradient: true,

@@ -33,6 +33,8 @@ pub(crate) struct MarroneParams {
     pub normal: SurfaceNormal,
     /// Also scan along the λ_min eigen-direction of m_i.
     pub scan_eigen_direction: bool,
+    /// Splash particles (λ_j ≤ `lambda_splash`) do not cover the umbrella of the stage-2 scan.
+    pub scan_ignores_splash: bool,
 }
 
 /// Counts of one detection.
@@ -142,12 +144,22 @@ pub(crate) fn normal(
 /// Stage-2 scan (fluid-isph.md §3.3, 3D cone form): i is interior if any neighbour (or image)
 /// lies in the umbrella: |x_j − x_i| ≥ √2 h and |x_j − T| < h with T = x_i + h n, or
 /// |x_j − x_i| < √2 h and angle(n, x_j − x_i) < π/4.
+///
+/// With `splash_lambda = Some(λ_s)`, a neighbour j with λ_j ≤ λ_s (and its images) does not
+/// count: stage 1 (Marrone et al. 2010, eq. 11) has already classified j as a splash particle,
+/// one with almost no fluid in its support, so it is a detached droplet, not fluid covering i.
+/// Without this, a droplet hanging within √2 h above a surface particle made that particle a
+/// PPE unknown with a one-sided support; the solve then gave it a large negative pressure
+/// (−1.7 to −10 kPa measured, next to p = 0 neighbours), the difference-form gradient
+/// Σ V (p_j − p_i)∇W_ij pushed it away from the water, its divergence grew, and its pressure
+/// fell further: the runaway of the sloshing tank (docs/isph.md §2.7).
 pub(crate) fn scan_is_surface(
     i: usize,
     n: [f64; 3],
     h: f64,
     nb: &NeighbourLists,
     parts: &Particles,
+    splash_lambda: Option<f64>,
 ) -> bool {
     let xi = parts.x[i];
     let two_h2 = 2.0 * h * h;
@@ -165,14 +177,16 @@ pub(crate) fn scan_is_surface(
             c > 0.0 && c * c > 0.5 * r2
         }
     };
+    let splash = |j: usize| splash_lambda.is_some_and(|ls| parts.lambda[j] <= ls);
     for &j in &nb.col[nb.row(i)] {
         let xj = parts.x[j as usize];
-        if hit([xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]]) {
+        if !splash(j as usize) && hit([xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]]) {
             return false;
         }
     }
     for e in &nb.img[nb.img_row(i)] {
-        if hit([-e.rel[0], -e.rel[1], -e.rel[2]]) {
+        let j = nb.col[e.slot as usize] as usize;
+        if !splash(j) && hit([-e.rel[0], -e.rel[1], -e.rel[2]]) {
             return false;
         }
     }
@@ -207,8 +221,9 @@ pub(crate) fn detect(
                     kernel_normal(i, k, nb, parts, &moment[i], prm.volume)
                 }
             };
+            let splash = prm.scan_ignores_splash.then_some(prm.lambda_splash);
             let mut surface = match n {
-                Some(n) => scan_is_surface(i, n, prm.scan_h, nb, parts),
+                Some(n) => scan_is_surface(i, n, prm.scan_h, nb, parts, splash),
                 None => l < 0.5,
             };
             if !surface && prm.scan_eigen_direction {
@@ -220,7 +235,7 @@ pub(crate) fn detect(
                     if dot(e, nn) < 0.0 {
                         e = [-e[0], -e[1], -e[2]];
                     }
-                    surface = scan_is_surface(i, e, prm.scan_h, nb, parts);
+                    surface = scan_is_surface(i, e, prm.scan_h, nb, parts, splash);
                 }
             }
             *flag = surface;

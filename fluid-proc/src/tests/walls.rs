@@ -278,3 +278,73 @@ fn divergence_images_ignore_slip_ratio_fluid_isph_4_3() {
         );
     }
 }
+
+/// A detached droplet does not hide the free surface below it (stage-2 scan with
+/// `scan_ignores_splash`, docs/isph.md §2.7). A 12 × 12 × 10 lattice in the tank corner
+/// (walls x = 0, y = 0) and one particle 1.6 d above the corner column's top particle: the
+/// droplet's λ is below λ_splash (its only neighbours are the top layer, 1.6 d or more away;
+/// at 1.5 d it reads 0.202, at 1.3 d 0.247, the corner images included), and it lies in the
+/// umbrellas (√2 h = 1.7 d, 45°) of the corner particle and of its neighbours one d off. With Marrone's scan as written 3 of them become interior (PPE unknowns
+/// with a one-sided support, which ran away in the sloshing tank); with the splash particle
+/// left out of the scan every top-layer particle stays free surface, as without the droplet.
+#[test]
+fn splash_droplet_does_not_hide_the_free_surface_at_a_corner() {
+    let run = |scan_ignores_splash: bool| {
+        let setup = FluidSetup {
+            particle_diameter_m: 1.0,
+            dt_s: 1e-3,
+            density_kg_m3: 1000.0,
+            kinematic_viscosity_m2_s: 0.0,
+            gravity_m_s2: [0.0, 0.0, -9.8],
+            tank: BoxWalls {
+                min_m: [0.0; 3],
+                max_m: [12.0, 12.0, 14.0],
+                faces: BoxFaces::default(),
+            },
+            obstacles: vec![],
+            polygons: vec![],
+            water: vec![
+                WaterBlock {
+                    min_m: [0.0; 3],
+                    max_m: [12.0, 12.0, 10.0],
+                    initial_velocity_m_s: [0.0; 3],
+                },
+                WaterBlock {
+                    min_m: [0.0, 0.0, 10.6],
+                    max_m: [1.0, 1.0, 11.6],
+                    initial_velocity_m_s: [0.0; 3],
+                },
+            ],
+            resolved_bodies: vec![],
+            params: IsphParams {
+                scan_ignores_splash,
+                ..Default::default()
+            },
+        };
+        let mut f = Fluid::new(setup).unwrap();
+        f.update_diagnostics();
+        let drop = find(&f, [0.5, 0.5, 11.1]);
+        assert!(f.parts.lambda[drop] <= f.params.lambda_splash);
+        assert!(f.parts.free_surface[drop]);
+        let top: Vec<usize> = (0..f.parts.len())
+            .filter(|&i| (f.parts.x[i][2] - 9.5).abs() < 1e-9)
+            .collect();
+        assert_eq!(top.len(), 144);
+        let hidden = top.iter().filter(|&&i| !f.parts.free_surface[i]).count();
+        // Below the top layer nothing changes: the droplet is outside every other umbrella.
+        let below = (0..f.parts.len())
+            .filter(|&i| f.parts.x[i][2] < 9.0 && f.parts.free_surface[i])
+            .count();
+        assert_eq!(below, 0);
+        (hidden, f.parts.free_surface[find(&f, [0.5, 0.5, 9.5])])
+    };
+    let (hidden, corner_fs) = run(true);
+    assert_eq!(hidden, 0, "top-layer particles hidden by the droplet");
+    assert!(corner_fs);
+    // Marrone's scan as written: the corner particle is hidden (the failure mode).
+    let (hidden_old, corner_old) = run(false);
+    assert!(hidden_old >= 1 && !corner_old, "hidden {hidden_old}");
+    eprintln!(
+        "top-layer particles hidden: {hidden} (splash left out), {hidden_old} (Marrone's scan)"
+    );
+}
