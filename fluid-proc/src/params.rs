@@ -133,11 +133,13 @@ pub struct IsphParams {
     /// sampling point one width upstream is already deep in the flow hands a whole sub-member's
     /// drag to two or three particles: at d = 5 mm in the paper's 5.1 case they were thrown
     /// back at 4–7 m/s and the run stopped on the CFL limit at step 343 (docs/isph.md). The
-    /// paper is silent on partial support; 0 gives its literal eq. (24) (everything at the
-    /// centroid whenever any particle is within r_e of it). Default 0.9: below the interior
-    /// lattice sum (the kernel's normalisation ∫W dV = 1; 0.98–1.0 on a lattice, fluid-isph.md
-    /// §5.3), so a fully submerged centroid keeps eq. (24) exactly, while the half support at a
-    /// flat free surface (Σ ≈ 0.5) keeps about half of the force at the centroid.
+    /// paper is silent on partial support. Default 0: its literal eq. (24) (everything at the
+    /// centroid whenever any particle is within r_e of it; only a centroid without any support
+    /// hands its force to the sampling point). 0.9 (below the interior lattice sum, 0.98–1.0,
+    /// so a submerged centroid keeps eq. 24 exactly) lets the d = 5 mm paper case run through,
+    /// but the share it hands to the sampling point slows the very fluid that is sampled: at
+    /// d = 10 mm it lowers the 5.1 peak from 16.0 to 11.2 N (docs/paper-reproduction.md), so it
+    /// is not the default until that self-influence is resolved.
     pub reaction_full_support: f64,
     /// Safety-net distance over d: a particle closer than this to a wall after the position
     /// update is put back at this distance and its inward normal velocity removed
@@ -205,7 +207,7 @@ impl Default for IsphParams {
             collision_distance_over_d: 0.85,
             collision_restitution: 0.2,
             max_cfl: 1.0,
-            reaction_full_support: 0.9,
+            reaction_full_support: 0.0,
             wall_min_distance_over_d: 0.5,
             initial_jitter_over_d: 0.0,
             initial_jitter_seed: 2026,

@@ -9,7 +9,9 @@
 //! The paper does not say what eq. (24) does then. Dropping the reaction would break Newton's
 //! third law across the seam, and spreading it over the two or three particles of a toe that has
 //! just reached the centroid throws them back (at d = 5 mm in the paper's case 5.1, at 4–7 m/s:
-//! docs/isph.md). So the centroid keeps the share Σ_j V_j W / `reaction_full_support` of the force
+//! docs/isph.md). With `reaction_full_support` > 0 (opt-in: default 0, the literal eq. 24, because
+//! the share handed to the sampling point slows the fluid that is sampled; params docs), the
+//! centroid keeps the share Σ_j V_j W / `reaction_full_support` of the force
 //! (all of it at full support, where this is eq. 24 as written) and the rest is spread in the same
 //! way around the fallback point (the sampling point), where the fluid that produced the drag is;
 //! no particle then takes more than a fully supported kernel would give it. If the fallback point
@@ -74,14 +76,15 @@ impl Fluid {
                 });
             }
             let w0 = self.reaction_support(*c0, re2);
-            let w1 = if w0 < full {
+            let w1 = if w0 < full || w0 <= 0.0 {
                 self.reaction_support(*c1, re2)
             } else {
                 0.0
             };
             // Share spread at the centroid: all of it at full support (eq. 24 as written),
             // Σ/full where the support is partial and the sampling point has fluid to take the
-            // rest, all of it if the sampling point has none (Newton's third law first).
+            // rest, all of it if the sampling point has none (Newton's third law first). With
+            // full = 0 only a centroid without any support hands its force to the sampling point.
             let share = match (w0 > 0.0, w1 > 0.0) {
                 (false, false) => {
                     sum.without_support.push(ci);
@@ -92,7 +95,8 @@ impl Fluid {
                 }
                 (true, false) => 1.0,
                 (false, true) => 0.0,
-                (true, true) => (w0 / full).min(1.0),
+                (true, true) if full > 0.0 => (w0 / full).min(1.0),
+                (true, true) => 1.0,
             };
             let mut applied = [0.0; 3];
             if share > 0.0 {

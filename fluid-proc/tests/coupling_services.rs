@@ -133,8 +133,8 @@ fn point_reactions_spread_sums_exactly_to_the_input() {
 /// kernel sum far below full support) while its sampling point is deep in the water: the
 /// centroid keeps the share Σ/`reaction_full_support` and the sampling point takes the rest, so
 /// the total is exact (1e-12) and no particle takes more than a fully supported centroid would
-/// give it (module docs of `reactions`); with `reaction_full_support = 0` (the paper's literal
-/// eq. 24) the whole force lands on the few top-layer particles near the centroid: measured
+/// give it (module docs of `reactions`; `reaction_full_support = 0.9`); with the default 0 (the
+/// paper's literal eq. 24) the whole force lands on the few top-layer particles near the centroid: measured
 /// 2.5 times the largest full-support share per particle (bound 2: a thin toe of the dam break
 /// has even fewer particles in reach).
 #[test]
@@ -147,8 +147,19 @@ fn point_reaction_at_a_thin_toe_is_shared_with_the_sampling_point() {
             .fold(0.0, f64::max)
     };
     let force = [[1.0, 0.0, 0.0]];
+    let sharing = IsphParams {
+        reaction_full_support: 0.9,
+        ..IsphParams::default()
+    };
+    let mut f = Fluid::new(scene(
+        d,
+        [0.2, 0.2, 0.2],
+        block([0.0; 3], [0.2, 0.2, 0.1]),
+        sharing,
+    ))
+    .unwrap();
+    f.update_diagnostics();
     // Fully submerged centroid: the reference of what one particle takes at full support.
-    let mut f = at_rest(d);
     let s = f
         .set_point_reactions(&[[0.1, 0.1, 0.05]], &[[0.05, 0.1, 0.05]], &force)
         .unwrap();
