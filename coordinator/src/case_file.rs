@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use protocol::case::Case;
 
-/// One problem with a case: `<file>: key `<key>`: <reason>`.
+/// One problem with a case: ``<file>: key `<key>`: <reason>``.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CaseError {
     /// The case file.
