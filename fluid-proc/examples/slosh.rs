@@ -99,20 +99,7 @@ fn main() {
                     st.n_collisions, st.n_wall_corrections
                 );
                 for i in rows {
-                    let (x, u) = (v.positions_m[i], v.velocities_m_s[i]);
-                    println!(
-                        "  id {:4} x ({:.4} {:.4} {:.4}) v ({:+.3} {:+.3} {:+.3}) fs {} lam {:.2} p {:.0}",
-                        v.id[i],
-                        x[0],
-                        x[1],
-                        x[2],
-                        u[0],
-                        u[1],
-                        u[2],
-                        v.free_surface[i] as u8,
-                        v.lambda_min[i],
-                        v.pressure_pa[i]
-                    );
+                    print_particle(&v, i);
                 }
             }
         }
@@ -130,20 +117,7 @@ fn main() {
                 rows.sort_by(|&a, &b| sp(b).partial_cmp(&sp(a)).unwrap());
                 println!("fast t = {t:.4}");
                 for &i in rows.iter().take(w[3] as usize) {
-                    let (x, u) = (v.positions_m[i], v.velocities_m_s[i]);
-                    println!(
-                        "  id {:4} x ({:.4} {:.4} {:.4}) v ({:+.3} {:+.3} {:+.3}) fs {} lam {:.2} p {:.0}",
-                        v.id[i],
-                        x[0],
-                        x[1],
-                        x[2],
-                        u[0],
-                        u[1],
-                        u[2],
-                        v.free_surface[i] as u8,
-                        v.lambda_min[i],
-                        v.pressure_pa[i]
-                    );
+                    print_particle(&v, i);
                 }
             }
         }
@@ -185,5 +159,23 @@ fn main() {
     println!(
         "# max rise of E above its running minimum: {max_rise:.5} J; wall {:.1} s",
         t0.elapsed().as_secs_f64()
+    );
+}
+
+/// One traced particle: id, position, velocity, free-surface flag, λ_min and pressure.
+fn print_particle(v: &fluid_proc::ParticleView<'_>, i: usize) {
+    let (x, u) = (v.positions_m[i], v.velocities_m_s[i]);
+    println!(
+        "  id {:4} x ({:.4} {:.4} {:.4}) v ({:+.3} {:+.3} {:+.3}) fs {} lam {:.2} p {:.0}",
+        v.id[i],
+        x[0],
+        x[1],
+        x[2],
+        u[0],
+        u[1],
+        u[2],
+        v.free_surface[i] as u8,
+        v.lambda_min[i],
+        v.pressure_pa[i]
     );
 }

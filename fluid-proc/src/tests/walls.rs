@@ -18,6 +18,16 @@ fn tank(kernel: KernelKind, faces: BoxFaces, obstacles: Vec<BoxObstacle>) -> Flu
 }
 
 fn tank_with(faces: BoxFaces, obstacles: Vec<BoxObstacle>, params: IsphParams) -> Fluid {
+    tank_with_water(faces, obstacles, vec![], params)
+}
+
+/// [`tank_with`] plus the water blocks `extra` (e.g. a droplet above the resting lattice).
+fn tank_with_water(
+    faces: BoxFaces,
+    obstacles: Vec<BoxObstacle>,
+    extra: Vec<WaterBlock>,
+    params: IsphParams,
+) -> Fluid {
     let setup = FluidSetup {
         particle_diameter_m: 1.0,
         dt_s: 1e-3,
@@ -31,11 +41,13 @@ fn tank_with(faces: BoxFaces, obstacles: Vec<BoxObstacle>, params: IsphParams) -
         },
         obstacles,
         polygons: vec![],
-        water: vec![WaterBlock {
+        water: std::iter::once(WaterBlock {
             min_m: [0.0; 3],
             max_m: [12.0, 12.0, 10.0],
             initial_velocity_m_s: [0.0; 3],
-        }],
+        })
+        .chain(extra)
+        .collect(),
         resolved_bodies: vec![],
         params,
     };
@@ -290,39 +302,20 @@ fn divergence_images_ignore_slip_ratio_fluid_isph_4_3() {
 #[test]
 fn splash_droplet_does_not_hide_the_free_surface_at_a_corner() {
     let run = |scan_ignores_splash: bool| {
-        let setup = FluidSetup {
-            particle_diameter_m: 1.0,
-            dt_s: 1e-3,
-            density_kg_m3: 1000.0,
-            kinematic_viscosity_m2_s: 0.0,
-            gravity_m_s2: [0.0, 0.0, -9.8],
-            tank: BoxWalls {
-                min_m: [0.0; 3],
-                max_m: [12.0, 12.0, 14.0],
-                faces: BoxFaces::default(),
-            },
-            obstacles: vec![],
-            polygons: vec![],
-            water: vec![
-                WaterBlock {
-                    min_m: [0.0; 3],
-                    max_m: [12.0, 12.0, 10.0],
-                    initial_velocity_m_s: [0.0; 3],
-                },
-                WaterBlock {
-                    min_m: [0.0, 0.0, 10.6],
-                    max_m: [1.0, 1.0, 11.6],
-                    initial_velocity_m_s: [0.0; 3],
-                },
-            ],
-            resolved_bodies: vec![],
-            params: IsphParams {
+        let droplet = WaterBlock {
+            min_m: [0.0, 0.0, 10.6],
+            max_m: [1.0, 1.0, 11.6],
+            initial_velocity_m_s: [0.0; 3],
+        };
+        let f = tank_with_water(
+            BoxFaces::default(),
+            vec![],
+            vec![droplet],
+            IsphParams {
                 scan_ignores_splash,
                 ..Default::default()
             },
-        };
-        let mut f = Fluid::new(setup).unwrap();
-        f.update_diagnostics();
+        );
         let drop = find(&f, [0.5, 0.5, 11.1]);
         assert!(f.parts.lambda[drop] <= f.params.lambda_splash);
         assert!(f.parts.free_surface[drop]);
