@@ -7,7 +7,9 @@
 //! `BENCH_PRECONDITIONER` (`multigrid` | `jacobi`), `BENCH_ONLY` (`16k` | `128k`),
 //! `BENCH_SKIN` (`neighbour_skin_over_d`, default 0), `BENCH_PPE_TOLERANCE` (default 1e-6),
 //! `BENCH_SCENE=tank` (water at rest,
-//! 0.4 × 0.2 × 0.2 m in a 0.4 × 0.2 × 0.3 m tank: the same particle counts, no motion).
+//! 0.4 × 0.2 × 0.2 m in a 0.4 × 0.2 × 0.3 m tank: the same particle counts, no motion),
+//! `BENCH_PARAMS` (an `IsphParams` JSON object, e.g. `'{"multigrid_smoothing_sweeps": 2}'`,
+//! the base the variables above override).
 //! Prints one row per size: particle-steps per second, the time split by phase, PPE
 //! iterations per step and the peak resident memory of the process.
 
@@ -48,18 +50,28 @@ fn setup(d: f64, pre: PreconditionerKind) -> FluidSetup {
             preconditioner: pre,
             multigrid_cycle: match std::env::var("BENCH_CYCLE").as_deref() {
                 Ok("multiplicative") => MultigridCycle::Multiplicative,
-                _ => MultigridCycle::Additive,
+                Ok("additive") => MultigridCycle::Additive,
+                _ => base_params().multigrid_cycle,
             },
             neighbour_skin_over_d: std::env::var("BENCH_SKIN")
                 .ok()
                 .and_then(|s| s.parse().ok())
-                .unwrap_or(0.0),
+                .unwrap_or(base_params().neighbour_skin_over_d),
             ppe_tolerance: std::env::var("BENCH_PPE_TOLERANCE")
                 .ok()
                 .and_then(|s| s.parse().ok())
-                .unwrap_or(IsphParams::default().ppe_tolerance),
-            ..Default::default()
+                .unwrap_or(base_params().ppe_tolerance),
+            ..base_params()
         },
+    }
+}
+
+/// `BENCH_PARAMS` as `IsphParams` (defaults where unset).
+fn base_params() -> IsphParams {
+    match std::env::var("BENCH_PARAMS") {
+        Ok(json) => serde_json::from_str(&json)
+            .unwrap_or_else(|e| panic!("BENCH_PARAMS = {json}: not an IsphParams object: {e}")),
+        Err(_) => IsphParams::default(),
     }
 }
 

@@ -20,7 +20,7 @@ use crate::operators::corrector::pressure_gradient;
 use crate::operators::corrector::{self, CorrectorInput};
 use crate::operators::density_moment;
 use crate::operators::predictor::{self, PredictorInput};
-use crate::params::{IsphParams, PreconditionerKind};
+use crate::params::{IsphParams, PpeInitialGuess, PreconditionerKind};
 use crate::particles::{ParticleKind, ParticleView, Particles};
 use crate::ppe::assemble::{AssemblyInput, PpeSystem};
 use crate::ppe::guard::BlobGuard;
@@ -164,6 +164,7 @@ impl Fluid {
             x: generated.iter().map(|p| p.x).collect(),
             v: generated.iter().map(|p| p.v).collect(),
             p: vec![0.0; n],
+            p_prev: vec![0.0; n],
             lambda: vec![0.0; n],
             free_surface: vec![false; n],
             id: (0..n as u64).collect(),
@@ -411,11 +412,23 @@ impl Fluid {
         let t0 = Instant::now();
         {
             let dirichlet = &ws.dirichlet;
-            self.parts.p.par_iter_mut().enumerate().for_each(|(i, p)| {
-                if dirichlet[i] {
-                    *p = 0.0;
-                }
-            });
+            let extrapolate = prm.ppe_initial_guess == PpeInitialGuess::Extrapolated;
+            self.parts
+                .p
+                .par_iter_mut()
+                .zip(self.parts.p_prev.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (p, prev))| {
+                    let pn = *p;
+                    *p = if dirichlet[i] {
+                        0.0
+                    } else if extrapolate {
+                        2.0 * pn - *prev
+                    } else {
+                        pn
+                    };
+                    *prev = pn;
+                });
         }
         let op = PpeOperator::new(&self.nb.row_ptr, &self.nb.col, &ws.ppe.val);
         if prm.preconditioner == PreconditionerKind::Multigrid {

@@ -48,7 +48,9 @@ mod walls;
 pub use error::FluidError;
 pub use fluid::{BodyForce, Fluid};
 pub use free_surface::marrone2010::FreeSurfaceCounts;
-pub use params::{IsphParams, KernelKind, MultigridCycle, PreconditionerKind, SurfaceNormal};
+pub use params::{
+    IsphParams, KernelKind, MultigridCycle, PpeInitialGuess, PreconditionerKind, SurfaceNormal,
+};
 pub use particles::{ParticleKind, ParticleView};
 pub use ppe::solve::PpeReport;
 pub use reactions::ReactionSummary;

@@ -41,6 +41,19 @@ pub enum PreconditionerKind {
     Multigrid,
 }
 
+/// Initial guess of the PPE's conjugate-gradient solve (warm start).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PpeInitialGuess {
+    /// The previous step's pressure p^n (fluid-isph.md §2.5: warm start).
+    Previous,
+    /// Linear extrapolation in time, 2 p^n − p^(n−1): the pressure changes smoothly between
+    /// steps, so the guess is one order closer (a standard warm start for time-dependent
+    /// systems; measured in docs/isph.md §8.3).
+    #[default]
+    Extrapolated,
+}
+
 /// Numerics of the ISPH scheme. Every default names its source.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -61,11 +74,16 @@ pub struct IsphParams {
     /// expansion. Default: `lambda_inner` of the paper, 0.9 (measured need: `docs/isph.md`).
     pub density_relaxation_min_lambda: f64,
     /// Relative residual ‖b − K p‖/‖b‖ at which the PPE solve stops. fluid-isph.md §1 and §7.2
-    /// recommend 1e-6.
+    /// recommend 1e-6; the default 1e-4 gives the same Martin & Moyce front to the printed digit,
+    /// passes the hydrostatic and resolved-body accuracy tests, and needs about 40 % fewer
+    /// iterations (docs/isph.md §8.2–8.3).
     pub ppe_tolerance: f64,
     /// Iteration cap of the PPE solve; reaching it is a reported failure. 1000 (about 6× the
     /// measured cold-start Jacobi count at 128 000 particles, fluid-isph.md §2.5).
     pub ppe_max_iterations: usize,
+    /// Initial guess of the PPE solve (see [`PpeInitialGuess`]). Default `extrapolated`
+    /// (docs/isph.md §8.3).
+    pub ppe_initial_guess: PpeInitialGuess,
     /// PPE preconditioner (see [`PreconditionerKind`]).
     pub preconditioner: PreconditionerKind,
     /// λ_min at or below which a particle is on the free surface without a scan (splash).
@@ -189,8 +207,9 @@ impl Default for IsphParams {
             density_relaxation: 5.0e-3,
             density_relaxation_reference_dt_s: 5.0e-4,
             density_relaxation_min_lambda: 0.9,
-            ppe_tolerance: 1.0e-6,
+            ppe_tolerance: 1.0e-4,
             ppe_max_iterations: 1000,
+            ppe_initial_guess: PpeInitialGuess::Extrapolated,
             preconditioner: PreconditionerKind::Multigrid,
             lambda_splash: 0.2,
             lambda_inner: 0.9,

@@ -18,6 +18,8 @@ pub(crate) struct Particles {
     pub x: Vec<[f64; 3]>,
     pub v: Vec<[f64; 3]>,
     pub p: Vec<f64>,
+    /// Pressure of the step before the last, Pa (for the extrapolated PPE initial guess).
+    pub p_prev: Vec<f64>,
     pub lambda: Vec<f64>,
     pub free_surface: Vec<bool>,
     pub id: Vec<u64>,
@@ -61,6 +63,7 @@ impl Particles {
         permute(&mut self.v, &mut s.v3, perm);
         permute(&mut self.body_force, &mut s.v3, perm);
         permute(&mut self.p, &mut s.f, perm);
+        permute(&mut self.p_prev, &mut s.f, perm);
         permute(&mut self.lambda, &mut s.f, perm);
         permute(&mut self.rho_hat, &mut s.f, perm);
         permute(&mut self.free_surface, &mut s.b, perm);

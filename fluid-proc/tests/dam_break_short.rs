@@ -45,6 +45,8 @@ fn preconditioners_give_the_same_pressure() {
         let params = IsphParams {
             preconditioner: pre,
             multigrid_cycle: cycle,
+            // The bound below is set for this residual (not the default's).
+            ppe_tolerance: 1e-6,
             ..Default::default()
         };
         let mut f = Fluid::new(common::dam_break(0.02, params)).unwrap();

@@ -10,6 +10,8 @@ use fluid_proc::{Fluid, IsphParams};
 fn run(skin: f64, steps: usize) -> (Vec<(u64, [f64; 3], f64)>, usize) {
     let params = IsphParams {
         neighbour_skin_over_d: skin,
+        // The tolerances below are set for this residual (not the default's).
+        ppe_tolerance: 1e-6,
         ..IsphParams::default()
     };
     let mut f = Fluid::new(common::dam_break(0.02, params)).unwrap();

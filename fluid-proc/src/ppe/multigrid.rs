@@ -2,11 +2,19 @@
 //!
 //! Level-1 aggregates are the cells of the cell list (edge r_e, about (r_e/d)³ ≈ 14 particles);
 //! each coarser level merges 2×2×2 cells. Interactions reach at most r_e, so every coarse
-//! operator is a 27-point stencil on its grid and is stored as a dense stencil array.
-//! Prolongation P is piecewise constant (plain aggregation), coarse operators are Galerkin
-//! (Pᵀ K P: exact sums of the fine entries), smoothing is damped Jacobi, and the coarsest level
-//! (≤ `COARSEST` cells) is solved by a dense Cholesky factorisation. Dirichlet (free-surface)
-//! rows are left out of the aggregates (their P rows are zero).
+//! operator is a 27-point stencil on its grid. Prolongation P is piecewise constant (plain
+//! aggregation), coarse operators are Galerkin (Pᵀ K P: exact sums of the fine entries),
+//! smoothing is damped Jacobi, and the coarsest level (≤ `COARSEST` cells) is solved by a dense
+//! Cholesky factorisation. Dirichlet (free-surface) rows are left out of the aggregates (their
+//! P rows are zero).
+//!
+//! Only *active* cells are stored: those holding at least one unknown (level 1) or an active
+//! child (coarser levels). The grid spans the tank and its splash room, of which the water
+//! fills a small part (a dam break at d = 10 mm: about 1 100 of 22 000 cells), and every
+//! inactive cell would be an identity row with zero right-hand side and zero correction, so
+//! leaving them out changes no number and removes most of the coarse-level work. Each level
+//! keeps, per active cell, its 27 stencil values and the compact indices of the neighbours
+//! they couple to, the compact index of its parent, and its children (CSR).
 //!
 //! Two cycles are offered (both symmetric positive definite, as CG requires):
 //! - multiplicative: fine pre-smoothing, coarse correction, fine post-smoothing (two fine
@@ -25,6 +33,10 @@ use super::solve::PpeOperator;
 const COARSEST: usize = 256;
 /// Below this many cells a coarse-level loop runs sequentially.
 const PAR_MIN: usize = 4096;
+/// "No cell" in the compact index arrays.
+const NONE: u32 = u32::MAX;
+/// The centre of the 27-point stencil.
+const CENTRE: usize = 13;
 
 /// Which multigrid cycle the preconditioner applies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Default)]
@@ -37,12 +49,23 @@ pub enum MultigridCycle {
     Additive,
 }
 
+/// One coarse level, active cells only (compact indices, ascending grid index).
 #[derive(Debug, Default)]
 struct Level {
+    /// Grid of this level (cells).
     dims: [usize; 3],
-    /// 27-point stencil per cell; index s = (dx+1) + 3(dy+1) + 9(dz+1).
+    /// Grid index of each active cell.
+    cells: Vec<u32>,
+    /// 27-point stencil per active cell; index s = (dx+1) + 3(dy+1) + 9(dz+1).
     a: Vec<[f64; 27]>,
+    /// Compact index of the neighbour each stencil entry couples to ([`NONE`]: no coupling).
+    nbr: Vec<[u32; 27]>,
     inv_diag: Vec<f64>,
+    /// Compact index of each cell's parent on the next coarser level.
+    parent: Vec<u32>,
+    /// Children on the next finer level (levels ≥ 2; CSR over this level's cells).
+    child_start: Vec<u32>,
+    children: Vec<u32>,
 }
 
 #[derive(Debug, Default)]
@@ -56,15 +79,17 @@ struct Work {
 /// Multigrid hierarchy, rebuilt every step from the assembled matrix.
 #[derive(Debug, Default)]
 pub(crate) struct Multigrid {
-    /// Cell of each fine row, or u32::MAX for Dirichlet rows.
+    /// Level-1 (compact) cell of each fine row, or [`NONE`] for Dirichlet rows.
     agg: Vec<u32>,
     fine_inv_diag: Vec<f64>,
     levels: Vec<Level>,
-    /// Cell-index difference + `lut_off` → stencil index (u8::MAX if not a neighbour).
+    /// Grid-index difference + `lut_off` → stencil index (u8::MAX if not a neighbour).
     lut: Vec<u8>,
     lut_off: usize,
     lut_dims: [usize; 3],
     cell_start: Vec<u32>,
+    /// Grid index → compact index, scratch of the setup (sized to the finest grid).
+    compact_of: Vec<u32>,
     /// Dense Cholesky factor (lower, row-major) of the coarsest level; empty if it failed.
     chol: Vec<f64>,
     dense: Vec<f64>,
@@ -107,85 +132,126 @@ fn for_each_mut<T: Send>(v: &mut [T], f: impl Fn(usize, &mut T) + Sync) {
 
 impl Level {
     fn n(&self) -> usize {
-        self.dims[0] * self.dims[1] * self.dims[2]
+        self.cells.len()
     }
 
     /// y = A x.
     fn apply(&self, x: &[f64], y: &mut [f64]) {
-        let dims = self.dims;
         for_each_mut(y, |c, yc| {
-            let [cx, cy, cz] = coords(c, dims);
-            let a = &self.a[c];
             let mut s = 0.0;
-            for (k, &v) in a.iter().enumerate() {
-                if v == 0.0 {
-                    continue;
+            for (&v, &j) in self.a[c].iter().zip(&self.nbr[c]) {
+                if j != NONE {
+                    s += v * x[j as usize];
                 }
-                let d = stencil_offset(k);
-                let (xx, yy, zz) = (cx as i64 + d[0], cy as i64 + d[1], cz as i64 + d[2]);
-                if xx < 0
-                    || yy < 0
-                    || zz < 0
-                    || xx >= dims[0] as i64
-                    || yy >= dims[1] as i64
-                    || zz >= dims[2] as i64
-                {
-                    continue;
-                }
-                s += v * x[xx as usize + dims[0] * (yy as usize + dims[1] * zz as usize)];
             }
             *yc = s;
         });
     }
 
-    /// Galerkin coarsening by 2×2×2 merging into `out` (buffers reused).
-    fn coarsen_into(&self, out: &mut Level) {
+    /// Builds the next coarser level by 2×2×2 merging into `out` (buffers reused): its active
+    /// cells, the parents of this level's cells, the children lists and the Galerkin sums.
+    /// `map` is scratch of at least the coarse grid's size.
+    fn coarsen_into(&mut self, out: &mut Level, map: &mut [u32]) {
         let dims = self.dims;
         let pd = [
             dims[0].div_ceil(2),
             dims[1].div_ceil(2),
             dims[2].div_ceil(2),
         ];
+        let parent_grid = |g: u32| {
+            let [x, y, z] = coords(g as usize, dims);
+            x / 2 + pd[0] * (y / 2 + pd[1] * (z / 2))
+        };
         out.dims = pd;
+        let map = &mut map[..pd[0] * pd[1] * pd[2]];
+        map.fill(NONE);
+        for &g in &self.cells {
+            map[parent_grid(g)] = 0;
+        }
+        out.cells.clear();
+        for (pg, m) in map.iter_mut().enumerate() {
+            if *m != NONE {
+                *m = out.cells.len() as u32;
+                out.cells.push(pg as u32);
+            }
+        }
+        let np = out.cells.len();
+        self.parent.clear();
+        self.parent
+            .extend(self.cells.iter().map(|&g| map[parent_grid(g)]));
+        // Children CSR (counting sort; children stay in ascending grid order).
+        out.child_start.clear();
+        out.child_start.resize(np + 1, 0);
+        for &p in &self.parent {
+            out.child_start[p as usize + 1] += 1;
+        }
+        for p in 0..np {
+            out.child_start[p + 1] += out.child_start[p];
+        }
+        out.children.clear();
+        out.children.resize(self.n(), 0);
+        // `map` is free again: it holds the fill positions.
+        let fill = &mut map[..np];
+        fill.copy_from_slice(&out.child_start[..np]);
+        for (c, &p) in self.parent.iter().enumerate() {
+            out.children[fill[p as usize] as usize] = c as u32;
+            fill[p as usize] += 1;
+        }
         out.a.clear();
-        out.a.resize(pd[0] * pd[1] * pd[2], [0.0; 27]);
-        for_each_mut(&mut out.a, |p, ap| {
-            let [px, py, pz] = coords(p, pd);
-            for cz in 2 * pz..(2 * pz + 2).min(dims[2]) {
-                for cy in 2 * py..(2 * py + 2).min(dims[1]) {
-                    for cx in 2 * px..(2 * px + 2).min(dims[0]) {
-                        let ac = &self.a[cx + dims[0] * (cy + dims[1] * cz)];
-                        for (s, &v) in ac.iter().enumerate() {
-                            if v == 0.0 {
-                                continue;
-                            }
-                            let d = stencil_offset(s);
-                            let q = [
-                                (cx as i64 + d[0]).div_euclid(2) - px as i64,
-                                (cy as i64 + d[1]).div_euclid(2) - py as i64,
-                                (cz as i64 + d[2]).div_euclid(2) - pz as i64,
-                            ];
-                            ap[stencil_index(q)] += v;
-                        }
+        out.a.resize(np, [0.0; 27]);
+        out.nbr.clear();
+        out.nbr.resize(np, [NONE; 27]);
+        let (a, nbr, parent) = (&self.a, &self.nbr, &self.parent);
+        let (pcells, cs, ch) = (&out.cells, &out.child_start, &out.children);
+        let work = |p: usize, (ap, np_): (&mut [f64; 27], &mut [u32; 27])| {
+            let pc = coords(pcells[p] as usize, pd);
+            for &c in &ch[cs[p] as usize..cs[p + 1] as usize] {
+                let c = c as usize;
+                for (&v, &j) in a[c].iter().zip(&nbr[c]) {
+                    if j == NONE {
+                        continue;
                     }
+                    let q = parent[j as usize];
+                    let qc = coords(pcells[q as usize] as usize, pd);
+                    let s = stencil_index([
+                        qc[0] as i64 - pc[0] as i64,
+                        qc[1] as i64 - pc[1] as i64,
+                        qc[2] as i64 - pc[2] as i64,
+                    ]);
+                    ap[s] += v;
+                    np_[s] = q;
                 }
             }
-        });
+        };
+        if np >= PAR_MIN {
+            out.a
+                .par_iter_mut()
+                .zip(out.nbr.par_iter_mut())
+                .enumerate()
+                .for_each(|(p, x)| work(p, x));
+        } else {
+            out.a
+                .iter_mut()
+                .zip(out.nbr.iter_mut())
+                .enumerate()
+                .for_each(|(p, x)| work(p, x));
+        }
         out.finish();
     }
 
-    /// Identity rows for empty aggregates and the inverse diagonal.
+    /// Identity rows for cells without a positive diagonal, and the inverse diagonal.
     fn finish(&mut self) {
-        let centre = stencil_index([0, 0, 0]);
-        for_each_mut(&mut self.a, |_, row| {
-            if row[centre] <= 0.0 {
+        for (c, (row, nb)) in self.a.iter_mut().zip(self.nbr.iter_mut()).enumerate() {
+            if row[CENTRE] <= 0.0 || nb[CENTRE] == NONE {
                 *row = [0.0; 27];
-                row[centre] = 1.0;
+                *nb = [NONE; 27];
+                row[CENTRE] = 1.0;
+                nb[CENTRE] = c as u32;
             }
-        });
-        self.inv_diag.resize(self.a.len(), 0.0);
-        let a = &self.a;
-        for_each_mut(&mut self.inv_diag, |c, d| *d = 1.0 / a[c][centre]);
+        }
+        self.inv_diag.clear();
+        self.inv_diag
+            .extend(self.a.iter().map(|row| 1.0 / row[CENTRE]));
     }
 
     /// `sweeps` damped-Jacobi sweeps on e (from its current value).
@@ -221,11 +287,7 @@ impl Multigrid {
         self.sweeps = sweeps;
         self.cycle = cycle;
         let n = diag.len();
-        self.agg.resize(n, 0);
-        self.agg
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, a)| *a = if dirichlet[i] { u32::MAX } else { cell_of[i] });
+        let nc = dims[0] * dims[1] * dims[2];
         self.fine_inv_diag.resize(n, 0.0);
         self.fine_inv_diag
             .par_iter_mut()
@@ -247,35 +309,69 @@ impl Multigrid {
         if self.levels.is_empty() {
             self.levels.push(Level::default());
         }
-        // Level 1: sum fine entries by (cell, neighbour cell); one task per cell.
+        // Level 1: the cells holding an unknown, then the sums of the fine entries by
+        // (cell, neighbour cell), one task per cell.
+        self.compact_of.clear();
+        self.compact_of.resize(nc, NONE);
+        {
+            let l1 = &mut self.levels[0];
+            l1.dims = dims;
+            l1.cells.clear();
+            for g in 0..nc {
+                let (a, b) = (cell_start[g] as usize, cell_start[g + 1] as usize);
+                if (a..b).any(|i| !dirichlet[i]) {
+                    self.compact_of[g] = l1.cells.len() as u32;
+                    l1.cells.push(g as u32);
+                }
+            }
+        }
+        self.agg.resize(n, 0);
+        {
+            let compact_of = &self.compact_of;
+            self.agg.par_iter_mut().enumerate().for_each(|(i, a)| {
+                *a = if dirichlet[i] {
+                    NONE
+                } else {
+                    compact_of[cell_of[i] as usize]
+                }
+            });
+        }
         let (sym, val) = op.mat.parts();
         let row_ptr = sym.row_ptr();
         let col = sym.col_idx();
-        let nc = dims[0] * dims[1] * dims[2];
         {
             let agg = &self.agg;
             let lut = &self.lut;
             let off = self.lut_off as i64;
             let start = &self.cell_start;
             let l1 = &mut self.levels[0];
-            l1.dims = dims;
+            let m = l1.n();
             l1.a.clear();
-            l1.a.resize(nc, [0.0; 27]);
-            l1.a.par_iter_mut().enumerate().for_each(|(c, ac)| {
-                for i in start[c] as usize..start[c + 1] as usize {
-                    if agg[i] == u32::MAX {
-                        continue;
-                    }
-                    for k in row_ptr[i] as usize..row_ptr[i + 1] as usize {
-                        let aj = agg[col[k] as usize];
-                        if aj == u32::MAX {
+            l1.a.resize(m, [0.0; 27]);
+            l1.nbr.clear();
+            l1.nbr.resize(m, [NONE; 27]);
+            let cells = &l1.cells;
+            l1.a.par_iter_mut()
+                .zip(l1.nbr.par_iter_mut())
+                .enumerate()
+                .for_each(|(c, (ac, nc_))| {
+                    let g = cells[c] as usize;
+                    for i in start[g] as usize..start[g + 1] as usize {
+                        if agg[i] == NONE {
                             continue;
                         }
-                        let s = lut[(aj as i64 - c as i64 + off) as usize];
-                        ac[s as usize] += val[k] as f64;
+                        for k in row_ptr[i] as usize..row_ptr[i + 1] as usize {
+                            let aj = agg[col[k] as usize];
+                            if aj == NONE {
+                                continue;
+                            }
+                            let gj = cells[aj as usize] as i64;
+                            let s = lut[(gj - g as i64 + off) as usize] as usize;
+                            ac[s] += val[k] as f64;
+                            nc_[s] = aj;
+                        }
                     }
-                }
-            });
+                });
             l1.finish();
         }
         let mut nl = 1;
@@ -284,7 +380,7 @@ impl Multigrid {
                 self.levels.push(Level::default());
             }
             let (lo, hi) = self.levels.split_at_mut(nl);
-            lo[nl - 1].coarsen_into(&mut hi[0]);
+            lo[nl - 1].coarsen_into(&mut hi[0], &mut self.compact_of);
             nl += 1;
             if self.levels[nl - 1].n() == self.levels[nl - 2].n() {
                 break;
@@ -312,18 +408,10 @@ impl Multigrid {
         self.dense.resize(m * m, 0.0);
         let a = &mut self.dense;
         for c in 0..m {
-            let [cx, cy, cz] = coords(c, l.dims);
-            for (s, &v) in l.a[c].iter().enumerate() {
-                if v == 0.0 {
-                    continue;
+            for (&v, &j) in l.a[c].iter().zip(&l.nbr[c]) {
+                if j != NONE {
+                    a[c * m + j as usize] += v;
                 }
-                let d = stencil_offset(s);
-                let q = [cx as i64 + d[0], cy as i64 + d[1], cz as i64 + d[2]];
-                if q.iter().zip(l.dims).any(|(&x, n)| x < 0 || x >= n as i64) {
-                    continue;
-                }
-                let dq = q[0] as usize + l.dims[0] * (q[1] as usize + l.dims[1] * q[2] as usize);
-                a[c * m + dq] += v;
             }
         }
         // In-place Cholesky A = L Lᵀ (lower triangle, row-major).
@@ -375,13 +463,15 @@ impl Multigrid {
         }
     }
 
-    /// Sums the fine vector `v` (Dirichlet rows excluded) into cells: `out[c]`.
+    /// Sums the fine vector `v` (Dirichlet rows excluded) into the level-1 cells: `out[c]`.
     fn restrict_fine(&self, v: impl Fn(usize) -> f64 + Sync, out: &mut [f64]) {
         let start = &self.cell_start;
         let agg = &self.agg;
+        let cells = &self.levels[0].cells;
         out.par_iter_mut().enumerate().for_each(|(c, o)| {
-            let (a, b) = (start[c] as usize, start[c + 1] as usize);
-            *o = (a..b).filter(|&i| agg[i] != u32::MAX).map(&v).sum();
+            let g = cells[c] as usize;
+            let (a, b) = (start[g] as usize, start[g + 1] as usize);
+            *o = (a..b).filter(|&i| agg[i] != NONE).map(&v).sum();
         });
     }
 
@@ -394,7 +484,7 @@ impl Multigrid {
         z.par_iter_mut()
             .zip(r.par_iter().zip(inv.par_iter()))
             .for_each(|(z, (r, d))| *z = omega * d * r);
-        let (r0, rest) = w.r.split_at_mut(1);
+        let rest = &mut w.r[1..];
         match self.cycle {
             MultigridCycle::Additive => {
                 self.restrict_fine(|i| r[i], &mut rest[0]);
@@ -412,12 +502,11 @@ impl Multigrid {
                 self.restrict_fine(|i| r[i] - t0[i], &mut rest[0]);
             }
         }
-        let _ = r0;
         self.cycle_level(0, w);
         let e1 = &w.e[1];
         let agg = &self.agg;
         z.par_iter_mut().zip(agg.par_iter()).for_each(|(z, &a)| {
-            if a != u32::MAX {
+            if a != NONE {
                 *z += e1[a as usize];
             }
         });
@@ -450,36 +539,213 @@ impl Multigrid {
             lvl.smooth(r, e, t, omega, self.sweeps - 1);
             lvl.apply(e, t);
         }
-        let pd = self.levels[li + 1].dims;
-        let dims = lvl.dims;
+        let coarse = &self.levels[li + 1];
         {
             let (lo, hi) = w.r.split_at_mut(s + 1);
             let (rs, rp) = (&lo[s], &mut hi[0]);
             let t = &w.t[s];
-            for_each_mut(&mut rp[..pd[0] * pd[1] * pd[2]], |p, o| {
-                let [px, py, pz] = coords(p, pd);
-                let mut acc = 0.0;
-                for cz in 2 * pz..(2 * pz + 2).min(dims[2]) {
-                    for cy in 2 * py..(2 * py + 2).min(dims[1]) {
-                        for cx in 2 * px..(2 * px + 2).min(dims[0]) {
-                            let c = cx + dims[0] * (cy + dims[1] * cz);
-                            acc += rs[c] - t[c];
-                        }
-                    }
-                }
-                *o = acc;
+            let (cs, ch) = (&coarse.child_start, &coarse.children);
+            for_each_mut(&mut rp[..coarse.n()], |p, o| {
+                *o = ch[cs[p] as usize..cs[p + 1] as usize]
+                    .iter()
+                    .map(|&c| rs[c as usize] - t[c as usize])
+                    .sum();
             });
         }
         self.cycle_level(li + 1, w);
         {
             let (lo, hi) = w.e.split_at_mut(s + 1);
             let (e, ep) = (&mut lo[s][..n], &hi[0]);
-            for_each_mut(e, |c, ec| {
-                let [cx, cy, cz] = coords(c, dims);
-                *ec += ep[cx / 2 + pd[0] * (cy / 2 + pd[1] * (cz / 2))];
-            });
+            let parent = &lvl.parent;
+            for_each_mut(e, |c, ec| *ec += ep[parent[c] as usize]);
             let (r, t) = (&w.r[s][..n], &mut w.t[s][..n]);
             lvl.smooth(r, e, t, omega, self.sweeps);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A symmetric, diagonally dominant matrix on a 12³ cell grid of which only some cells
+    /// hold particles (one or two each), the others empty as in a tank mostly above the
+    /// water; particle 0 is a Dirichlet row. Returns (CSR arrays, diag, cell_of, cell_start,
+    /// dims, dirichlet).
+    #[allow(clippy::type_complexity)]
+    fn sparse_grid_system() -> (
+        Vec<u32>,
+        Vec<u32>,
+        Vec<MatValT>,
+        Vec<f64>,
+        Vec<u32>,
+        Vec<u32>,
+        [usize; 3],
+        Vec<bool>,
+    ) {
+        let dims = [12, 12, 12];
+        let nc = dims[0] * dims[1] * dims[2];
+        let mut cell_of = Vec::new();
+        let mut cell_start = vec![0u32; nc + 1];
+        for g in 0..nc {
+            let [x, y, z] = coords(g, dims);
+            let count = if (x + 2 * y + 3 * z) % 3 == 0 {
+                0
+            } else {
+                1 + g % 2
+            };
+            cell_of.extend(std::iter::repeat_n(g as u32, count));
+            cell_start[g + 1] = cell_of.len() as u32;
+        }
+        let n = cell_of.len();
+        let dirichlet: Vec<bool> = (0..n).map(|i| i == 0).collect();
+        let near = |i: usize, j: usize| {
+            let (a, b) = (
+                coords(cell_of[i] as usize, dims),
+                coords(cell_of[j] as usize, dims),
+            );
+            (0..3).all(|k| a[k].abs_diff(b[k]) <= 1)
+        };
+        let (mut row_ptr, mut col, mut val, mut diag) = (vec![0u32], vec![], vec![], vec![]);
+        for i in 0..n {
+            let (mut d, mut slot) = (0.5, 0);
+            for j in 0..n {
+                if !near(i, j) {
+                    continue;
+                }
+                let v = if i == j || dirichlet[i] || dirichlet[j] {
+                    0.0
+                } else {
+                    -(0.5 + 0.1 * ((i + j) % 5) as MatValT)
+                };
+                if i == j {
+                    slot = col.len();
+                }
+                d -= v as f64;
+                col.push(j as u32);
+                val.push(v);
+            }
+            if dirichlet[i] {
+                d = 1.0;
+            }
+            val[slot] = d as MatValT;
+            diag.push(d);
+            row_ptr.push(col.len() as u32);
+        }
+        (
+            row_ptr, col, val, diag, cell_of, cell_start, dims, dirichlet,
+        )
+    }
+
+    type MatValT = super::super::assemble::MatVal;
+
+    /// Dense form of a level's stencil rows.
+    fn dense_level(l: &Level) -> Vec<Vec<f64>> {
+        let m = l.n();
+        let mut a = vec![vec![0.0; m]; m];
+        for c in 0..m {
+            for (&v, &j) in l.a[c].iter().zip(&l.nbr[c]) {
+                if j != NONE {
+                    a[c][j as usize] += v;
+                }
+            }
+        }
+        a
+    }
+
+    fn galerkin(a: &[Vec<f64>], agg: &[u32], m: usize) -> Vec<Vec<f64>> {
+        let mut c = vec![vec![0.0; m]; m];
+        for (i, row) in a.iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                if agg[i] != NONE && agg[j] != NONE {
+                    c[agg[i] as usize][agg[j] as usize] += v;
+                }
+            }
+        }
+        c
+    }
+
+    fn assert_close(a: &[Vec<f64>], b: &[Vec<f64>], what: &str) {
+        for (i, (ra, rb)) in a.iter().zip(b).enumerate() {
+            for (j, (x, y)) in ra.iter().zip(rb).enumerate() {
+                // Sums of a few hundred f32-valued entries in another order: 1e-9 relative.
+                assert!(
+                    (x - y).abs() <= 1e-9 * (1.0 + y.abs()),
+                    "{what}: entry ({i}, {j}) = {x}, Galerkin product gives {y}"
+                );
+            }
+        }
+    }
+
+    /// Every coarse operator is the Galerkin product Pᵀ A P of the level below (plain
+    /// aggregation), also where a coarse cell has empty children: an empty cell must add
+    /// nothing (an earlier version added its identity row to the parent's diagonal).
+    #[test]
+    fn coarse_operators_are_galerkin_products_with_empty_cells() {
+        let (row_ptr, col, val, diag, cell_of, cell_start, dims, dirichlet) = sparse_grid_system();
+        let n = diag.len();
+        let op = PpeOperator::new(&row_ptr, &col, &val);
+        let mut mg = Multigrid::default();
+        mg.setup(
+            &op,
+            &diag,
+            &cell_of,
+            &cell_start,
+            dims,
+            &dirichlet,
+            0.6,
+            1,
+            MultigridCycle::Additive,
+        );
+        assert!(mg.levels.len() >= 2, "the test needs a coarse level");
+        let mut fine = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            for k in row_ptr[i] as usize..row_ptr[i + 1] as usize {
+                fine[i][col[k] as usize] += val[k] as f64;
+            }
+        }
+        let mut below = fine;
+        let mut agg = mg.agg.clone();
+        for (li, lvl) in mg.levels.iter().enumerate() {
+            let expected = galerkin(&below, &agg, lvl.n());
+            let got = dense_level(lvl);
+            assert_close(&got, &expected, &format!("level {}", li + 1));
+            agg = lvl.parent.clone();
+            below = got;
+        }
+    }
+
+    /// The preconditioner is symmetric (CG needs an SPD M): ⟨M x, y⟩ = ⟨x, M y⟩.
+    #[test]
+    fn vcycle_is_symmetric_for_both_cycles() {
+        let (row_ptr, col, val, diag, cell_of, cell_start, dims, dirichlet) = sparse_grid_system();
+        let n = diag.len();
+        let op = PpeOperator::new(&row_ptr, &col, &val);
+        for cycle in [MultigridCycle::Additive, MultigridCycle::Multiplicative] {
+            let mut mg = Multigrid::default();
+            mg.setup(
+                &op,
+                &diag,
+                &cell_of,
+                &cell_start,
+                dims,
+                &dirichlet,
+                0.6,
+                2,
+                cycle,
+            );
+            let x: Vec<f64> = (0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 3.0).collect();
+            let y: Vec<f64> = (0..n).map(|i| ((i * 17 % 13) as f64 - 6.0) / 5.0).collect();
+            let (mut mx, mut my) = (vec![0.0; n], vec![0.0; n]);
+            mg.vcycle(&op, &x, &mut mx);
+            mg.vcycle(&op, &y, &mut my);
+            let a: f64 = mx.iter().zip(&y).map(|(p, q)| p * q).sum();
+            let b: f64 = x.iter().zip(&my).map(|(p, q)| p * q).sum();
+            // Round-off of a few thousand products: 1e-10 relative.
+            assert!(
+                (a - b).abs() <= 1e-10 * a.abs().max(b.abs()),
+                "{cycle:?}: <Mx, y> = {a}, <x, My> = {b}"
+            );
         }
     }
 }

@@ -185,12 +185,8 @@ impl PpeSolver {
             .zip(diag.par_iter())
             .for_each(|(o, d)| *o = 1.0 / d);
         if !matches!(self.buffer, Some(CgBuffer(m, _)) if m == n) {
-            let req = conjugate_gradient_scratch(
-                PpePrecond::Jacobi(&self.inv_diag),
-                op,
-                1,
-                Par::rayon(0),
-            );
+            let req =
+                conjugate_gradient_scratch(PpePrecond::Jacobi(&self.inv_diag), op, 1, Par::Seq);
             self.buffer = Some(CgBuffer(n, MemBuffer::new(req)));
         }
         let precond = match kind {
@@ -208,7 +204,11 @@ impl PpeSolver {
         let stack = MemStack::new(buf);
         let out = ColMut::from_slice_mut(p).as_mat_mut();
         let b = ColRef::from_slice(rhs).as_mat();
-        match conjugate_gradient(out, precond, op, b, params, |_| {}, Par::rayon(0), stack) {
+        // Par::Seq for faer's own vector updates and dot products: the matrix product and the
+        // preconditioner are parallel on their own (rayon), and faer's parallel vector kernels
+        // cost more in barrier waits than they save at 16 000–128 000 unknowns on 2 cores
+        // (PPE solve 0.40 → 0.30 s per step at 128 000 particles; docs/isph.md §8.3).
+        match conjugate_gradient(out, precond, op, b, params, |_| {}, Par::Seq, stack) {
             Ok(info) => Ok(PpeReport {
                 iterations: info.iter_count,
                 relative_residual: info.rel_residual,
