@@ -426,6 +426,25 @@ pub struct Coupling {
     /// Reaction on the fluid, paper eq. (24).
     #[serde(default = "defaults::yes")]
     pub reaction: bool,
+    /// Where each sub-member's reaction enters the fluid (see [`ReactionSpread`]).
+    #[serde(default = "defaults::reaction_spread")]
+    pub reaction_spread: ReactionSpread,
+}
+
+/// Where a sub-member's reaction −f_D is applied to the fluid (paper eq. 24 spreads it with
+/// the kernel around a point).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReactionSpread {
+    /// The paper's eq. (24) literally: one point, the sub-member's centroid.
+    Centroid,
+    /// Eq. (24) at points that tile the member's cross-section (spacing at most the particle
+    /// diameter d, the force shared equally): the reaction acts on the fluid where the member
+    /// is. For a member thinner than d this is the centroid alone, as in the paper; for a
+    /// member several d wide it keeps the whole drag of a d-long slice from acting on the few
+    /// particles within r_e of its axis (docs/paper-reproduction.md, "5.1 at the paper's
+    /// resolution").
+    Section,
 }
 
 impl Default for Coupling {
@@ -442,6 +461,7 @@ impl Default for Coupling {
             drag_coefficient: None,
             buoyancy: true,
             reaction: true,
+            reaction_spread: defaults::reaction_spread(),
         }
     }
 }
@@ -682,7 +702,7 @@ impl Case {
 
 /// Default values, each with its source (also listed in docs/case-format.md).
 pub mod defaults {
-    use super::{AxialDrag, Support, Upstream};
+    use super::{AxialDrag, ReactionSpread, Support, Upstream};
 
     /// Generous for the paper case (one 128 000-particle step takes about a second).
     pub fn step_timeout_s() -> f64 {
@@ -739,6 +759,13 @@ pub mod defaults {
     /// Paper section 6.
     pub fn axial_drag() -> AxialDrag {
         AxialDrag::AfterFracture
+    }
+    /// `section`: eq. (24) over the member's cross-section (the paper's centroid for members
+    /// no wider than d). The literal centroid cut the 5.1 force at d = 5 mm to a third of the
+    /// d = 10 mm value; over the section the two agree within 2 %
+    /// (docs/paper-reproduction.md, "5.1 at the paper's resolution").
+    pub fn reaction_spread() -> ReactionSpread {
+        ReactionSpread::Section
     }
     /// Paper eq. (20).
     pub fn lambda_surface() -> f64 {

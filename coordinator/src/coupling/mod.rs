@@ -8,11 +8,12 @@
 
 pub mod drag_coefficient;
 pub mod hydrodynamics;
+mod reaction_points;
 pub mod sub_members;
 
 use std::collections::HashMap;
 
-use protocol::case::{AxialDrag, Case, Upstream};
+use protocol::case::{AxialDrag, Case, ReactionSpread, Upstream};
 use protocol::wire::{
     ElementSegment, PointLoad, PointReaction, SEGMENT_MEMBER_FRACTURED, Sample, SamplePoint,
 };
@@ -111,6 +112,9 @@ pub struct CouplingModel {
     lambda_inner: f64,
     buoyancy: bool,
     reaction: bool,
+    reaction_spread: ReactionSpread,
+    /// The fluid's particle diameter d, m (the spacing of section reaction points).
+    particle_diameter: f64,
     members: Vec<MemberHydro>,
     subs: Vec<SubMember>,
     /// Normal relative velocity of each sub-member in the previous window (for
@@ -147,6 +151,8 @@ impl CouplingModel {
             lambda_inner: c.lambda_inner,
             buoyancy: c.buoyancy,
             reaction: c.reaction,
+            reaction_spread: c.reaction_spread,
+            particle_diameter: particle_diameter_m,
             members: case
                 .members
                 .iter()
@@ -233,7 +239,8 @@ impl CouplingModel {
     /// Step 5 of the window: forces from the samples (same order as the planned points).
     ///
     /// Writes the structure's point loads (drag + buoyancy at each centroid), the fluid's point
-    /// reactions (−drag at each centroid, paper eq. (24), with the sampling point as the fallback
+    /// reactions (−drag at each centroid, or tiling its section, paper eq. (24) and
+    /// `reaction_points.rs`, with the sampling point as the fallback
     /// where the fluid finds no particle around the centroid; buoyancy has no reaction because
     /// the unresolved fluid does not see the member's volume) and adds the per-member totals.
     pub fn evaluate(
@@ -316,11 +323,13 @@ impl CouplingModel {
             });
             let drag = f.drag();
             if self.reaction && drag.norm() > 0.0 {
-                reactions.push(PointReaction {
-                    centroid_m: [sub.centroid.x, sub.centroid.y, sub.centroid.z],
-                    force_n: [-drag.x, -drag.y, -drag.z],
-                    fallback_m: [sub.upstream.x, sub.upstream.y, sub.upstream.z],
-                });
+                reaction_points::push_reaction_points(
+                    self.reaction_spread,
+                    sub,
+                    drag,
+                    self.particle_diameter,
+                    reactions,
+                );
             }
         }
         std::mem::swap(&mut self.flow_memory, &mut self.next_memory);
