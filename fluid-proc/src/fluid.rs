@@ -103,6 +103,9 @@ pub struct Fluid {
     pub(crate) volume: f64,
     mass: f64,
     lattice_sum: f64,
+    /// λ_min of the top layer of a flat free surface for this kernel and d
+    /// (`marrone2010::flat_surface_lambda`).
+    lambda_flat: f64,
     pub(crate) re: f64,
     pub(crate) grid: Grid,
     pub(crate) walls: Walls,
@@ -189,6 +192,7 @@ impl Fluid {
             rho0,
         };
         let lattice_sum = density_moment::lattice_shepard_sum(&ctx_lattice, d);
+        let lambda_flat = marrone2010::flat_surface_lambda(&kernel, d, volume);
         let body_names: Vec<String> = setup
             .resolved_bodies
             .iter()
@@ -204,6 +208,7 @@ impl Fluid {
             volume,
             mass: rho0 * volume,
             lattice_sum,
+            lambda_flat,
             re,
             grid,
             walls,
@@ -370,6 +375,7 @@ impl Fluid {
             normal: prm.surface_normal,
             scan_eigen_direction: prm.scan_eigen_direction,
             scan_ignores_splash: prm.scan_ignores_splash,
+            lambda_flat_surface: prm.surface_below_flat_lambda.then_some(self.lambda_flat),
         };
         let fs = marrone2010::detect(&mp, &self.kernel, &self.nb, &mut self.parts, &ws.moment);
         {
@@ -652,6 +658,10 @@ impl Fluid {
             normal: self.params.surface_normal,
             scan_eigen_direction: self.params.scan_eigen_direction,
             scan_ignores_splash: self.params.scan_ignores_splash,
+            lambda_flat_surface: self
+                .params
+                .surface_below_flat_lambda
+                .then_some(self.lambda_flat),
         };
         marrone2010::detect(
             &mp,

@@ -110,6 +110,14 @@ pub struct IsphParams {
     /// support, whose negative pressure then threw it off the water; the sloshing tank blew up
     /// at the side-wall corners, `docs/isph.md` §2.7). Default true; false is Marrone's scan.
     pub scan_ignores_splash: bool,
+    /// A particle whose λ_min is below that of the top layer of a flat free surface (computed
+    /// for the kernel: 0.4926 Wendland C2, 0.4908 cubic spline, fluid-isph.md §3.1) is free
+    /// surface without the stage-2 scan (an addition to Marrone et al. 2010: in a rough
+    /// surface the umbrella of such a particle can be filled by its own surface neighbours; as a
+    /// PPE unknown with that support the projection amplifies its normal velocity by 1.17 per
+    /// step, which threw the jittered tank's surface particles to 2 m/s,
+    /// `free_surface::marrone2010::flat_surface_lambda`). Default true; false is Marrone's rule.
+    pub surface_below_flat_lambda: bool,
     /// Wall slip ratio s: 1 = free slip, 0 = no slip (fluid-isph.md §4.3 item 6).
     /// Paper Table 1: 1.0.
     pub slip_ratio: f64,
@@ -217,6 +225,7 @@ impl Default for IsphParams {
             surface_normal: SurfaceNormal::KernelGradient,
             scan_eigen_direction: true,
             scan_ignores_splash: true,
+            surface_below_flat_lambda: true,
             slip_ratio: 1.0,
             viscous: true,
             corrected_gradient: true,

@@ -137,3 +137,32 @@ fn hydrostatic_tank_jittered_start_stays_bounded() {
     assert!(max_err < 0.25 * rgh, "pressure error {max_err} Pa");
     assert!(vmax_run < (G * h).sqrt(), "max |v| = {vmax_run}");
 }
+
+/// The stability suite's `disordered_tank` row (cases/bench/stability.toml): the hydrostatic
+/// tank of cases/hydrostatic_tank (0.4 × 0.2 × 0.3 m, water H = 0.2 m) at d = 20 mm, jittered
+/// by 0.2 d (seed 2026), 5 s. Criterion of the suite: max |v| ≤ √(gH) = 1.4 m/s (the long-wave
+/// speed: the water is allowed to stay in motion, not to break up). With Marrone's stage 2
+/// alone (`surface_below_flat_lambda = false`) a surface particle at the wall y = 0.2 m was
+/// taken as interior at t = 2.26 s and ran away to 1.99 m/s (docs of
+/// `marrone2010::flat_surface_lambda`); with the flat-surface bound the run measured 0.95 m/s.
+/// About 3 min on 2 cores:
+/// `cargo test --release -p fluid-proc --test hydrostatic -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn stability_suite_disordered_tank_d20mm_5s_below_long_wave_speed() {
+    let d = 0.02;
+    let h = 0.2;
+    let params = IsphParams {
+        initial_jitter_over_d: 0.2,
+        ..IsphParams::default()
+    };
+    let setup = scene(d, [0.4, 0.2, 0.3], block([0.0; 3], [0.4, 0.2, h]), params);
+    let mut f = Fluid::new(setup).unwrap();
+    let mut vmax_run: f64 = 0.0;
+    for s in 0..10_000 {
+        let st = f.step(5e-4).unwrap_or_else(|e| panic!("step {s}: {e}"));
+        vmax_run = vmax_run.max(st.max_speed_m_s);
+    }
+    println!("disordered tank, 5 s: max |v| over the run {vmax_run:.4} m/s");
+    assert!(vmax_run < (G * h).sqrt(), "max |v| = {vmax_run}");
+}

@@ -14,7 +14,7 @@
 use rayon::prelude::*;
 
 use crate::kernel::Kernel;
-use crate::linalg3::{Sym3, dot, eigenvector, inverse, mul, norm2};
+use crate::linalg3::{Sym3, add_outer, dot, eigenvector, inverse, min_eigenvalue, mul, norm2};
 use crate::neighbours::lists::NeighbourLists;
 use crate::particles::Particles;
 
@@ -35,6 +35,9 @@ pub(crate) struct MarroneParams {
     pub scan_eigen_direction: bool,
     /// Splash particles (λ_j ≤ `lambda_splash`) do not cover the umbrella of the stage-2 scan.
     pub scan_ignores_splash: bool,
+    /// `Some(λ_flat)`: a particle with λ_i < λ_flat ([`flat_surface_lambda`]) is free surface
+    /// without a scan. `None`: Marrone's stage 2 decides every candidate.
+    pub lambda_flat_surface: Option<f64>,
 }
 
 /// Counts of one detection.
@@ -57,6 +60,45 @@ pub enum SurfaceNormal {
     /// and ∇λ carries no direction.
     #[default]
     KernelGradient,
+}
+
+/// λ_min of the moment matrix (paper eq. 10) of a particle in the top layer of a flat free
+/// surface: the particle at the origin of the half-space cubic lattice {(a, b, c) d : c ≤ 0},
+/// neighbours within the support r_e. Cubic spline with h = 1.2 d: 0.4908 (fluid-isph.md
+/// §3.1); Wendland C2: 0.4926.
+///
+/// Why it bounds the interior: a particle with a smaller λ_min has, in its least-supported
+/// direction, less fluid than a flat free surface's top layer, i.e. more than a half-space of
+/// its support is empty, so it is on the surface. Marrone et al. 2010's stage-2 umbrella can
+/// still be filled by its own neighbours when the surface is rough (disordered): the fastest
+/// particle of the stability suite's jittered tank (`disordered_tank`, d = 20 mm, seed 2026,
+/// t = 2.26 s, at the wall y = 0.2 m) had λ = 0.38 and an umbrella filled by two particles of
+/// its own surface layer (one 1.7 d away across a gap, caught by the ball part of the umbrella
+/// along a normal tilted 50°; one 0.9 d away at the 45° edge of the eigen-direction cone), and
+/// became a PPE unknown. For an unknown with such a support the projection amplifies its own
+/// normal velocity u: its pressure p_i = (ρ0/Δt)(u·S)/K_ii (S = Σ_j V ∇W_ij, K_ii the PPE
+/// diagonal) enters the renormalised gradient (paper eq. 8 with m_i⁻¹, eq. 13) as
+/// −p_i m_i⁻¹ S, so Δu = (u·S) m_i⁻¹ S / K_ii (own pressure only, the neighbours' response left
+/// out): a growth factor 1 + S·m_i⁻¹S/K_ii of 1.17 per step on the flat top layer (Wendland
+/// C2, lattice), below 1.001 one layer down (λ = 0.965). Measured on that particle: 1.12–1.13
+/// per step for 14 steps, p_i 2.4 → 12 kPa, |v| → 1.99 m/s.
+pub(crate) fn flat_surface_lambda(k: &Kernel, d: f64, volume: f64) -> f64 {
+    let re = k.support();
+    let n = (re / d).ceil() as i64;
+    let mut m: Sym3 = [0.0; 6];
+    for a in -n..=n {
+        for b in -n..=n {
+            for c in -n..=0 {
+                let rel = [-(a as f64) * d, -(b as f64) * d, -(c as f64) * d];
+                let r = norm2(rel).sqrt();
+                if r > 0.0 && r < re {
+                    // (x_j − x_i) ⊗ ∇W_ij = −g(r) rel ⊗ rel, rel = x_i − x_j (as in ρ̂, m).
+                    add_outer(&mut m, rel, -volume * k.grad_factor(r));
+                }
+            }
+        }
+    }
+    min_eigenvalue(&m)
 }
 
 /// Marrone's normal: −m⁻¹ Σ_j V ∇W_ij (images included), normalised; `None` if it vanishes.
@@ -214,6 +256,12 @@ pub(crate) fn detect(
             if l > prm.lambda_inner {
                 *flag = false;
                 return (0, 0);
+            }
+            if prm.lambda_flat_surface.is_some_and(|lf| l < lf) {
+                // Less support than the top layer of a flat free surface: on the surface,
+                // whatever lies in its umbrella (see `flat_surface_lambda`).
+                *flag = true;
+                return (1, 1);
             }
             let n = match prm.normal {
                 SurfaceNormal::LambdaGradient => normal(i, k, nb, parts, &moment[i], prm.volume),

@@ -568,21 +568,44 @@ impl Multigrid {
 mod tests {
     use super::*;
 
+    /// A test system: CSR matrix, its diagonal, the particles' cells and Dirichlet rows.
+    struct System {
+        row_ptr: Vec<u32>,
+        col: Vec<u32>,
+        val: Vec<MatValT>,
+        diag: Vec<f64>,
+        cell_of: Vec<u32>,
+        cell_start: Vec<u32>,
+        dims: [usize; 3],
+        dirichlet: Vec<bool>,
+    }
+
+    impl System {
+        fn op(&self) -> PpeOperator<'_> {
+            PpeOperator::new(&self.row_ptr, &self.col, &self.val)
+        }
+
+        fn multigrid(&self, sweeps: usize, cycle: MultigridCycle) -> Multigrid {
+            let mut mg = Multigrid::default();
+            mg.setup(
+                &self.op(),
+                &self.diag,
+                &self.cell_of,
+                &self.cell_start,
+                self.dims,
+                &self.dirichlet,
+                0.6,
+                sweeps,
+                cycle,
+            );
+            mg
+        }
+    }
+
     /// A symmetric, diagonally dominant matrix on a 12³ cell grid of which only some cells
     /// hold particles (one or two each), the others empty as in a tank mostly above the
-    /// water; particle 0 is a Dirichlet row. Returns (CSR arrays, diag, cell_of, cell_start,
-    /// dims, dirichlet).
-    #[allow(clippy::type_complexity)]
-    fn sparse_grid_system() -> (
-        Vec<u32>,
-        Vec<u32>,
-        Vec<MatValT>,
-        Vec<f64>,
-        Vec<u32>,
-        Vec<u32>,
-        [usize; 3],
-        Vec<bool>,
-    ) {
+    /// water; particle 0 is a Dirichlet row.
+    fn sparse_grid_system() -> System {
         let dims = [12, 12, 12];
         let nc = dims[0] * dims[1] * dims[2];
         let mut cell_of = Vec::new();
@@ -632,9 +655,16 @@ mod tests {
             diag.push(d);
             row_ptr.push(col.len() as u32);
         }
-        (
-            row_ptr, col, val, diag, cell_of, cell_start, dims, dirichlet,
-        )
+        System {
+            row_ptr,
+            col,
+            val,
+            diag,
+            cell_of,
+            cell_start,
+            dims,
+            dirichlet,
+        }
     }
 
     type MatValT = super::super::assemble::MatVal;
@@ -682,26 +712,14 @@ mod tests {
     /// nothing (an earlier version added its identity row to the parent's diagonal).
     #[test]
     fn coarse_operators_are_galerkin_products_with_empty_cells() {
-        let (row_ptr, col, val, diag, cell_of, cell_start, dims, dirichlet) = sparse_grid_system();
-        let n = diag.len();
-        let op = PpeOperator::new(&row_ptr, &col, &val);
-        let mut mg = Multigrid::default();
-        mg.setup(
-            &op,
-            &diag,
-            &cell_of,
-            &cell_start,
-            dims,
-            &dirichlet,
-            0.6,
-            1,
-            MultigridCycle::Additive,
-        );
+        let sys = sparse_grid_system();
+        let n = sys.diag.len();
+        let mg = sys.multigrid(1, MultigridCycle::Additive);
         assert!(mg.levels.len() >= 2, "the test needs a coarse level");
         let mut fine = vec![vec![0.0; n]; n];
         for i in 0..n {
-            for k in row_ptr[i] as usize..row_ptr[i + 1] as usize {
-                fine[i][col[k] as usize] += val[k] as f64;
+            for k in sys.row_ptr[i] as usize..sys.row_ptr[i + 1] as usize {
+                fine[i][sys.col[k] as usize] += sys.val[k] as f64;
             }
         }
         let mut below = fine;
@@ -718,22 +736,11 @@ mod tests {
     /// The preconditioner is symmetric (CG needs an SPD M): ⟨M x, y⟩ = ⟨x, M y⟩.
     #[test]
     fn vcycle_is_symmetric_for_both_cycles() {
-        let (row_ptr, col, val, diag, cell_of, cell_start, dims, dirichlet) = sparse_grid_system();
-        let n = diag.len();
-        let op = PpeOperator::new(&row_ptr, &col, &val);
+        let sys = sparse_grid_system();
+        let n = sys.diag.len();
+        let op = sys.op();
         for cycle in [MultigridCycle::Additive, MultigridCycle::Multiplicative] {
-            let mut mg = Multigrid::default();
-            mg.setup(
-                &op,
-                &diag,
-                &cell_of,
-                &cell_start,
-                dims,
-                &dirichlet,
-                0.6,
-                2,
-                cycle,
-            );
+            let mg = sys.multigrid(2, cycle);
             let x: Vec<f64> = (0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 3.0).collect();
             let y: Vec<f64> = (0..n).map(|i| ((i * 17 % 13) as f64 - 6.0) / 5.0).collect();
             let (mut mx, mut my) = (vec![0.0; n], vec![0.0; n]);

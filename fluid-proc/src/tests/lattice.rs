@@ -98,6 +98,25 @@ fn cubic_spline_lattice_lambda_of_surface_layers_fluid_isph_3_1() {
     assert!((f.parts.lambda[third] - 0.9817).abs() < 1e-4);
 }
 
+/// `flat_surface_lambda` (the bound of `surface_below_flat_lambda`) is the λ_min of a flat free
+/// surface's top layer: fluid-isph.md §3.1's 0.4908 for the cubic spline (tolerance 1e-4, the
+/// note's 4 digits), and, for both kernels, the λ of the block's top-face centre particle
+/// (same lattice sum in another order: 1e-12), which stays free surface.
+#[test]
+fn flat_surface_lambda_is_the_top_layer_value_fluid_isph_3_1() {
+    let cubic = block(KernelKind::CubicSpline, 12);
+    assert!(
+        (cubic.lambda_flat - 0.4908).abs() < 1e-4,
+        "{}",
+        cubic.lambda_flat
+    );
+    for f in [cubic, block(KernelKind::WendlandC2, 12)] {
+        let top = find(&f, [6.5, 6.5, 11.5]);
+        assert!((f.parts.lambda[top] - f.lambda_flat).abs() < 1e-12);
+        assert!(f.parts.free_surface[top]);
+    }
+}
+
 /// Assembles the PPE of the block (free surface Dirichlet) and returns (K, rows).
 fn assembled(f: &mut Fluid) -> PpeSystem {
     let n = f.parts.len();

@@ -341,3 +341,90 @@ fn splash_droplet_does_not_hide_the_free_surface_at_a_corner() {
         "top-layer particles hidden: {hidden} (splash left out), {hidden_old} (Marrone's scan)"
     );
 }
+
+/// A rough free surface can hide a particle with less support than a flat surface's top layer
+/// (`surface_below_flat_lambda`, `marrone2010::flat_surface_lambda`). State: the 500 particles
+/// nearest to particle 1776 of the stability suite's jittered tank (d = 20 mm, 0.4 × 0.2 ×
+/// 0.3 m tank, `initial_jitter_over_d` = 0.2, seed 2026; positions after step 4522,
+/// t = 2.2610 s, of a run with Marrone's rule), first line that particle, at the wall
+/// y = 0.2 m in the top layer. With Marrone's stage 2 it is interior (its umbrella is filled by
+/// two particles of its own surface layer), and in the run it then ran away as a PPE unknown
+/// (p 2.4 → 12 kPa in 14 steps, |v| → 1.99 m/s); with the flat-surface bound it is free
+/// surface. Particles farther than 2 r_e from it have a truncated neighbourhood here (the
+/// state is cut out of the tank), so only flags within r_e of it are compared.
+#[test]
+fn rough_surface_particle_below_flat_lambda_is_free_surface_jittered_tank() {
+    let pts: Vec<[f64; 3]> = include_str!("data/jittered_tank_hidden_surface.txt")
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|c| c.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    assert_eq!(pts.len(), 500);
+    let run = |surface_below_flat_lambda: bool| {
+        let setup = FluidSetup {
+            particle_diameter_m: 0.02,
+            dt_s: 5e-4,
+            density_kg_m3: 1000.0,
+            kinematic_viscosity_m2_s: 1e-6,
+            gravity_m_s2: [0.0, 0.0, -9.8],
+            tank: BoxWalls {
+                min_m: [0.0; 3],
+                max_m: [0.4, 0.2, 0.3],
+                faces: BoxFaces::default(),
+            },
+            obstacles: vec![],
+            polygons: vec![],
+            // 10 × 10 × 5 = 500 lattice particles, moved to the stored state below.
+            water: vec![WaterBlock {
+                min_m: [0.0; 3],
+                max_m: [0.2, 0.2, 0.1],
+                initial_velocity_m_s: [0.0; 3],
+            }],
+            resolved_bodies: vec![],
+            params: IsphParams {
+                surface_below_flat_lambda,
+                ..Default::default()
+            },
+        };
+        let mut f = Fluid::new(setup).unwrap();
+        for k in 0..f.parts.len() {
+            f.parts.x[k] = pts[f.parts.id[k] as usize];
+        }
+        f.cells.rebuild(&f.grid, &mut f.parts);
+        f.update_near_planes();
+        f.update_diagnostics();
+        let i = f.parts.id.iter().position(|&id| id == 0).unwrap();
+        let re = f.influence_radius_m();
+        let near: Vec<(u64, bool)> = (0..f.parts.len())
+            .filter(|&k| norm2(crate::linalg3::sub(f.parts.x[k], pts[0])) < re * re)
+            .map(|k| (f.parts.id[k], f.parts.free_surface[k]))
+            .collect();
+        (
+            f.parts.lambda[i],
+            f.lambda_flat,
+            f.parts.free_surface[i],
+            near,
+        )
+    };
+    let (lam, lam_flat, fs_new, near_new) = run(true);
+    let (_, _, fs_old, near_old) = run(false);
+    eprintln!(
+        "lambda {lam:.3} (flat surface {lam_flat:.4}): free surface {fs_new} (Marrone's rule: {fs_old})"
+    );
+    // The stored particle has less support than a flat surface's top layer ...
+    assert!(lam < lam_flat, "{lam} {lam_flat}");
+    // ... Marrone's scan hides it (the failure mode), the bound does not.
+    assert!(!fs_old);
+    assert!(fs_new);
+    // Its neighbours keep their flags.
+    for ((id, a), (id2, b)) in near_new.iter().zip(&near_old) {
+        assert_eq!(id, id2);
+        if *id != 0 && a != b {
+            let k = pts[*id as usize];
+            panic!("flag of particle {id} at {k:?} changed");
+        }
+    }
+}
