@@ -21,6 +21,7 @@ use fluid_proc::{
 };
 
 fn setup(d: f64, pre: PreconditionerKind) -> FluidSetup {
+    let base = base_params();
     let tank = std::env::var("BENCH_SCENE").as_deref() == Ok("tank");
     let (tank_max, water_max) = if tank {
         ([0.4, 0.2, 0.3], [0.4, 0.2, 0.2])
@@ -51,17 +52,17 @@ fn setup(d: f64, pre: PreconditionerKind) -> FluidSetup {
             multigrid_cycle: match std::env::var("BENCH_CYCLE").as_deref() {
                 Ok("multiplicative") => MultigridCycle::Multiplicative,
                 Ok("additive") => MultigridCycle::Additive,
-                _ => base_params().multigrid_cycle,
+                _ => base.multigrid_cycle,
             },
             neighbour_skin_over_d: std::env::var("BENCH_SKIN")
                 .ok()
                 .and_then(|s| s.parse().ok())
-                .unwrap_or(base_params().neighbour_skin_over_d),
+                .unwrap_or(base.neighbour_skin_over_d),
             ppe_tolerance: std::env::var("BENCH_PPE_TOLERANCE")
                 .ok()
                 .and_then(|s| s.parse().ok())
-                .unwrap_or(base_params().ppe_tolerance),
-            ..base_params()
+                .unwrap_or(base.ppe_tolerance),
+            ..base
         },
     }
 }

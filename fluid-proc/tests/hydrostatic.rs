@@ -144,8 +144,9 @@ fn hydrostatic_tank_jittered_start_stays_bounded() {
 /// speed: the water is allowed to stay in motion, not to break up). With Marrone's stage 2
 /// alone (`surface_below_flat_lambda = false`) a surface particle at the wall y = 0.2 m was
 /// taken as interior at t = 2.26 s and ran away to 1.99 m/s (docs of
-/// `marrone2010::flat_surface_lambda`); with the flat-surface bound the run measured 0.95 m/s.
-/// About 3 min on 2 cores:
+/// `marrone2010::flat_surface_lambda`); with the flat-surface bound the diagnosing build
+/// measured 0.95 m/s, and the suite row 1.29 m/s with the build of 2026-12-13 (PPE tolerance
+/// 1e-4; the run is chaotic, so builds differ). About 3 min on 2 cores:
 /// `cargo test --release -p fluid-proc --test hydrostatic -- --ignored --nocapture`
 #[test]
 #[ignore]

@@ -46,11 +46,8 @@ pub(super) fn push_reaction_points(
         let sx = ((a as f64 + 0.5) / nx as f64 - 0.5) * sub.widths[0];
         for b in 0..ny {
             let sy = ((b as f64 + 0.5) / ny as f64 - 0.5) * sub.widths[1];
-            let off = if nx * ny == 1 {
-                V3::zeros()
-            } else {
-                sub.e_x * sx + sub.e_y * sy
-            };
+            // One tile: sx = sy = 0 exactly, so the point is the centroid itself.
+            let off = sub.e_x * sx + sub.e_y * sy;
             let (c, u) = (sub.centroid + off, sub.upstream);
             out.push(PointReaction {
                 centroid_m: [c.x, c.y, c.z],
