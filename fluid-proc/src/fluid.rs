@@ -70,6 +70,8 @@ impl BodyForce {
 #[derive(Debug, Default)]
 struct Workspace {
     moment: Vec<Sym3>,
+    /// Viscous Laplacian of the velocity (with the density pass).
+    lap_v: Vec<[f64; 3]>,
     vstar: Vec<[f64; 3]>,
     dirichlet: Vec<bool>,
     ppe: PpeSystem,
@@ -330,6 +332,7 @@ impl Fluid {
         let prm = self.params.clone();
         let ws = &mut self.ws;
         ws.moment.resize(n, [0.0; 6]);
+        ws.lap_v.resize(n, [0.0; 3]);
         ws.vstar.resize(n, [0.0; 3]);
         ws.dirichlet.resize(n, false);
         ws.pms.resize(n, [0.0; 3]);
@@ -357,12 +360,15 @@ impl Fluid {
             rho0: self.rho0,
         };
         let t0 = Instant::now();
+        let viscosity = (prm.viscous && self.nu > 0.0).then_some(self.nu);
         density_moment::compute(
             &ctx,
             &self.nb,
             &mut self.parts,
             &mut ws.moment,
             self.lattice_sum,
+            &mut ws.lap_v,
+            viscosity.is_some(),
         );
         times.density_s += t0.elapsed().as_secs_f64();
 
@@ -387,17 +393,17 @@ impl Fluid {
         }
         let pinned = ws
             .guard
-            .pin_unanchored(&self.nb, &mut ws.dirichlet, &self.parts.x, self.re);
+            .pin_unanchored(&self.nb, &mut ws.dirichlet, &self.parts.x);
         times.free_surface_s += t0.elapsed().as_secs_f64();
 
         let t0 = Instant::now();
         let pin = PredictorInput {
             dt,
             gravity: self.gravity,
-            viscosity: (prm.viscous && self.nu > 0.0).then_some(self.nu),
+            viscosity,
             mass: self.mass,
         };
-        predictor::predict(&ctx, &pin, &self.nb, &self.parts, &mut ws.vstar);
+        predictor::predict(&pin, &self.parts, &ws.lap_v, &mut ws.vstar);
         times.rest_s += t0.elapsed().as_secs_f64();
 
         let t0 = Instant::now();
@@ -643,12 +649,15 @@ impl Fluid {
             volume: self.volume,
             rho0: self.rho0,
         };
+        self.ws.lap_v.resize(n, [0.0; 3]);
         density_moment::compute(
             &ctx,
             &self.nb,
             &mut self.parts,
             &mut self.ws.moment,
             self.lattice_sum,
+            &mut self.ws.lap_v,
+            false,
         );
         let mp = MarroneParams {
             lambda_splash: self.params.lambda_splash,

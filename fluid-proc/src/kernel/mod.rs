@@ -149,6 +149,15 @@ impl Kernel {
     /// kernels have W'(r) ∝ r near 0).
     #[inline(always)]
     pub fn grad_factor(&self, r: f64) -> f64 {
+        if self.kind == KernelKind::WendlandC2 {
+            // W'(r)/r = −5 σ q t³/(h r) = −5 σ t³/h², t = 1 − q/2: no division, finite at 0.
+            let q = r * self.inv_h;
+            if q >= 2.0 {
+                return 0.0;
+            }
+            let t = 1.0 - 0.5 * q;
+            return -5.0 * self.sigma * self.inv_h * self.inv_h * t * t * t;
+        }
         if r < 1e-12 * self.h {
             // lim_{r→0} W'(r)/r = W''(0).
             return match self.kind {
@@ -164,9 +173,25 @@ impl Kernel {
         self.dw(r) / r
     }
 
-    /// Laplacian factor of paper eq. (9), F(r) = −W'(r) r/(r² + η²) ≥ 0, so that
-    /// ⟨∇²φ⟩_i = 2 Σ_j V_j (φ_j − φ_i) F(r_ij) (fluid-isph.md §2.4).
+    /// (W'(r)/r, F(r)) at r = √`r2` ([`Kernel::grad_factor`],
+    /// [`Kernel::laplacian_factor_from`]), sharing the kernel evaluation.
     #[inline(always)]
+    pub fn grad_and_laplacian_factors(&self, r2: f64) -> (f64, f64) {
+        let g = self.grad_factor(r2.sqrt());
+        (g, self.laplacian_factor_from(g, r2))
+    }
+
+    /// Laplacian factor of paper eq. (9), F(r) = −W'(r) r/(r² + η²) ≥ 0, so that
+    /// ⟨∇²φ⟩_i = 2 Σ_j V_j (φ_j − φ_i) F(r_ij) (fluid-isph.md §2.4), at r = √`r2` from
+    /// `grad_factor` = W'(r)/r there (the passes that need F have it already):
+    /// F = −(W'/r) r²/(r² + η²).
+    #[inline(always)]
+    pub fn laplacian_factor_from(&self, grad_factor: f64, r2: f64) -> f64 {
+        -grad_factor * r2 / (r2 + self.eta2)
+    }
+
+    /// F(r) of eq. (9) in its written form −W'(r) r/(r² + η²) (the reference of the tests).
+    #[cfg(test)]
     pub fn laplacian_factor(&self, r: f64) -> f64 {
         -self.dw(r) * r / (r * r + self.eta2)
     }

@@ -42,6 +42,19 @@ fn kernel_derivative_matches_finite_difference() {
                 k.dw(r)
             );
             assert!(k.dw(r) <= 0.0);
+            // The shared evaluation gives both factors to round-off.
+            let (g2, f2) = k.grad_and_laplacian_factors(r * r);
+            assert!((g2 - k.grad_factor(r)).abs() <= 1e-13 * g2.abs() + 1e-300);
+            let f = k.laplacian_factor(r);
+            assert!((f2 - f).abs() <= 1e-13 * f.abs() + 1e-300, "{f2} vs {f}");
+            // W'/r (the Wendland closed form has no division) times r is W' to round-off.
+            let g = k.grad_factor(r) * r;
+            assert!(
+                (g - k.dw(r)).abs() <= 1e-13 * k.dw(r).abs() + 1e-300,
+                "{:?} r={r}: {g} vs {}",
+                k.kind,
+                k.dw(r)
+            );
         }
         // The r → 0 limit of W'/r is continuous.
         let a = k.grad_factor(1e-6);

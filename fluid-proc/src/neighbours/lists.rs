@@ -67,6 +67,33 @@ impl<T> SyncPtr<T> {
     }
 }
 
+/// Appends the entries `j` of `cand` with `keep(j)`, without a branch on the test: every
+/// candidate is written at the end and the length advances by the test's outcome (about one
+/// candidate in five is kept, at random, which a branch would mispredict).
+#[inline(always)]
+fn keep_within(out: &mut Vec<u32>, cand: &[u32], keep: impl Fn(u32) -> bool) {
+    let mut len = out.len();
+    out.resize(len + cand.len(), 0);
+    for &j in cand {
+        out[len] = j;
+        len += keep(j) as usize;
+    }
+    out.truncate(len);
+}
+
+/// Appends a + k for the points `xs[k]` closer to `xi` than √`r2`, branch-free as
+/// [`keep_within`].
+#[inline(always)]
+fn keep_run_within(out: &mut Vec<u32>, a: usize, xs: &[[f64; 3]], xi: [f64; 3], r2: f64) {
+    let mut len = out.len();
+    out.resize(len + xs.len(), 0);
+    for (k, xj) in xs.iter().enumerate() {
+        out[len] = (a + k) as u32;
+        len += (norm2(sub(xi, *xj)) < r2) as usize;
+    }
+    out.truncate(len);
+}
+
 impl NeighbourLists {
     /// Range of row i in `col`.
     #[inline(always)]
@@ -148,28 +175,29 @@ impl NeighbourLists {
                 if from_candidates {
                     // Thin-wall blocking was tested when the candidates were searched.
                     let (r0, r1) = (cand_ptr[i] as usize, cand_ptr[i + 1] as usize);
-                    for &j in &cand_col[r0..r1] {
-                        if norm2(sub(xi, x[j as usize])) < re2 {
-                            if j as usize == i {
-                                self_local = (buf.col.len() - start) as u32;
-                            }
-                            buf.col.push(j);
-                        }
-                    }
-                } else {
-                    cells.for_each_run(grid, grid.coords(xi), |a, bnd| {
+                    keep_within(&mut buf.col, &cand_col[r0..r1], |j| {
+                        norm2(sub(xi, x[j as usize])) < re2
+                    });
+                } else if check_block {
+                    cells.for_each_run_within(grid, xi, radius, |a, bnd| {
                         for (j, xj) in x[a..bnd].iter().enumerate() {
                             let j = a + j;
-                            if norm2(sub(xi, *xj)) < re2 {
-                                if j == i {
-                                    self_local = (buf.col.len() - start) as u32;
-                                } else if check_block && walls.blocked(cell, xi, *xj) {
-                                    continue;
-                                }
+                            if norm2(sub(xi, *xj)) < re2
+                                && (j == i || !walls.blocked(cell, xi, *xj))
+                            {
                                 buf.col.push(j as u32);
                             }
                         }
                     });
+                } else {
+                    cells.for_each_run_within(grid, xi, radius, |a, bnd| {
+                        keep_run_within(&mut buf.col, a, &x[a..bnd], xi, re2);
+                    });
+                }
+                // Rows are increasing (cells in index order, runs contiguous; the candidates
+                // were searched so), and i is within its own radius.
+                if let Ok(k) = buf.col[start..].binary_search(&(i as u32)) {
+                    self_local = k as u32;
                 }
                 buf.counts.push((buf.col.len() - start) as u32);
                 buf.self_local.push(self_local);

@@ -70,6 +70,51 @@ impl CellList {
         self.cell_of[i] as usize
     }
 
+    /// Visits the particle index ranges of the cells around `x` that can hold a point closer
+    /// than `radius` (≤ the cell edge): of the 27 cells around x's cell, as 9 contiguous runs
+    /// along x, the runs whose y–z distance from x is below `radius` (a run off both the y
+    /// and the z face of x's cell is skipped when x is far enough from that edge; about one
+    /// visit in ten is saved at random positions). The clamped boundary cells keep this exact:
+    /// a particle clamped into a cell lies beyond that cell's face as seen from x.
+    #[inline(always)]
+    pub fn for_each_run_within(
+        &self,
+        grid: &Grid,
+        x: [f64; 3],
+        radius: f64,
+        mut f: impl FnMut(usize, usize),
+    ) {
+        let c = grid.coords(x);
+        let [(x0, x1), (y0, y1), (z0, z1)] = grid.block(c);
+        // Distance from x to the face between its cell and the neighbour run, per axis
+        // (0 for its own row); never negative.
+        let gap = |k: usize, n: usize| -> f64 {
+            let lo = grid.origin[k] + c[k] as f64 * grid.cell;
+            if n < c[k] {
+                (x[k] - lo).max(0.0)
+            } else if n > c[k] {
+                (lo + grid.cell - x[k]).max(0.0)
+            } else {
+                0.0
+            }
+        };
+        let r2 = radius * radius;
+        for z in z0..=z1 {
+            let gz = gap(2, z);
+            for y in y0..=y1 {
+                let gy = gap(1, y);
+                if gy * gy + gz * gz >= r2 {
+                    continue;
+                }
+                let a = self.cell_start[grid.index([x0, y, z])] as usize;
+                let b = self.cell_start[grid.index([x1, y, z]) + 1] as usize;
+                if a < b {
+                    f(a, b);
+                }
+            }
+        }
+    }
+
     /// Visits the particle index ranges of the 27 cells around `c` (9 contiguous runs along x).
     #[inline(always)]
     pub fn for_each_run(&self, grid: &Grid, c: [usize; 3], mut f: impl FnMut(usize, usize)) {

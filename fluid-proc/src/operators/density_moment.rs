@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use super::OpContext;
 use crate::linalg3::{Sym3, add_outer, min_eigenvalue, norm2};
 use crate::neighbours::lists::NeighbourLists;
-use crate::particles::Particles;
+use crate::particles::{ParticleKind, Particles};
 
 /// Σ_j V W_ij on a perfect cubic lattice of spacing d (self included): the reference
 /// ρ0_ref/ρ0 of fluid-isph.md §2.3 (1.00081 for the cubic spline with h = 1.2 d).
@@ -30,15 +30,25 @@ pub(crate) fn lattice_shepard_sum(ctx: &OpContext<'_>, d: f64) -> f64 {
 }
 
 /// Fills ρ̂ (normalised by the lattice sum so that an undisturbed lattice gives exactly ρ0),
-/// the moment matrices and λ_min for every particle.
+/// the moment matrices and λ_min for every particle. With `with_lap`, also (into `lap_v`) the
+/// predictor's viscous Laplacian of the fluid particles' velocity
+/// ⟨∇²v⟩_i = 2 Σ_j V (v_j − v_i) F_ij (paper eq. 9 applied to v, the Morris form of
+/// fluid-isph.md §2.4), wall images carrying the slip-ratio velocity (§4.3 item 6); zero for
+/// solid particles, and for every particle without `with_lap`. It is summed here because it visits the same pairs with the same kernel
+/// evaluation (F = −(W'/r) r²/(r² + η²)): one pass over the lists instead of two.
 pub(crate) fn compute(
     ctx: &OpContext<'_>,
     nb: &NeighbourLists,
     parts: &mut Particles,
     moment: &mut [Sym3],
     lattice_sum: f64,
+    lap_v: &mut [[f64; 3]],
+    with_lap: bool,
 ) {
     let x = &parts.x;
+    let vel = &parts.v;
+    let kind = &parts.kind;
+    let near = &parts.near;
     let k = ctx.kernel;
     let v = ctx.volume;
     let scale = ctx.rho0 / lattice_sum;
@@ -46,31 +56,54 @@ pub(crate) fn compute(
         .rho_hat
         .par_iter_mut()
         .zip(parts.lambda.par_iter_mut())
-        .zip(moment.par_iter_mut())
+        .zip(moment.par_iter_mut().zip(lap_v.par_iter_mut()))
         .enumerate()
-        .for_each(|(i, ((rho, lam), m))| {
+        .for_each(|(i, ((rho, lam), (m, lap_i)))| {
             let xi = x[i];
+            let vi = vel[i];
+            let lap_on = with_lap && kind[i] == ParticleKind::Fluid;
             let mut s = 0.0;
             let mut mm: Sym3 = [0.0; 6];
+            let mut lap = [0.0; 3];
             for &j in &nb.col[nb.row(i)] {
                 let xj = x[j as usize];
                 let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                let r = norm2(rel).sqrt();
+                let r2 = norm2(rel);
+                let r = r2.sqrt();
                 s += v * k.w(r);
                 if r > 0.0 {
                     // (x_j − x_i) ⊗ ∇W_ij = −g(r) rel ⊗ rel.
-                    add_outer(&mut mm, rel, -v * k.grad_factor(r));
+                    let g = k.grad_factor(r);
+                    add_outer(&mut mm, rel, -v * g);
+                    if lap_on {
+                        let c = 2.0 * v * k.laplacian_factor_from(g, r2);
+                        let vj = vel[j as usize];
+                        for d in 0..3 {
+                            lap[d] += c * (vj[d] - vi[d]);
+                        }
+                    }
                 }
             }
             for e in &nb.img[nb.img_row(i)] {
-                let r = norm2(e.rel).sqrt();
+                let r2 = norm2(e.rel);
+                let r = r2.sqrt();
                 s += v * k.w(r);
                 if r > 0.0 {
-                    add_outer(&mut mm, e.rel, -v * k.grad_factor(r));
+                    let g = k.grad_factor(r);
+                    add_outer(&mut mm, e.rel, -v * g);
+                    if lap_on {
+                        let j = nb.col[e.slot as usize] as usize;
+                        let vj = ctx.walls.transform_velocity(&near[i], e.mask, vel[j]);
+                        let c = 2.0 * v * k.laplacian_factor_from(g, r2);
+                        for d in 0..3 {
+                            lap[d] += c * (vj[d] - vi[d]);
+                        }
+                    }
                 }
             }
             *rho = s * scale;
             *m = mm;
             *lam = min_eigenvalue(&mm);
+            *lap_i = lap;
         });
 }

@@ -5,9 +5,6 @@
 
 use rayon::prelude::*;
 
-use super::OpContext;
-use crate::linalg3::norm2;
-use crate::neighbours::lists::NeighbourLists;
 use crate::particles::{ParticleKind, Particles};
 
 /// Inputs of the predictor besides the particles.
@@ -21,16 +18,15 @@ pub(crate) struct PredictorInput {
     pub mass: f64,
 }
 
-/// Writes v* into `vstar`.
+/// Writes v* into `vstar`. `lap_v` is the viscous Laplacian ⟨∇²v⟩_i of the fluid particles
+/// (summed with the density, [`super::density_moment::compute`]: the same pairs and kernel
+/// factor); it is used only with a viscosity.
 pub(crate) fn predict(
-    ctx: &OpContext<'_>,
     inp: &PredictorInput,
-    nb: &NeighbourLists,
     parts: &Particles,
+    lap_v: &[[f64; 3]],
     vstar: &mut [[f64; 3]],
 ) {
-    let k = ctx.kernel;
-    let vol = ctx.volume;
     vstar.par_iter_mut().enumerate().for_each(|(i, vs)| {
         if parts.kind[i] != ParticleKind::Fluid {
             // PMS (Koshizuka, Nobe & Oka 1998; fluid-isph.md §6.1): the body is fluid of the
@@ -54,32 +50,8 @@ pub(crate) fn predict(
             inp.gravity[2] + f[2] / inp.mass,
         ];
         if let Some(nu) = inp.viscosity {
-            let xi = parts.x[i];
-            let mut lap = [0.0; 3];
-            for &j in &nb.col[nb.row(i)] {
-                let j = j as usize;
-                if j == i {
-                    continue;
-                }
-                let xj = parts.x[j];
-                let r = norm2([xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]]).sqrt();
-                let c = 2.0 * vol * k.laplacian_factor(r);
-                let vj = parts.v[j];
-                for d in 0..3 {
-                    lap[d] += c * (vj[d] - vi[d]);
-                }
-            }
-            let near = &parts.near[i];
-            for e in &nb.img[nb.img_row(i)] {
-                let j = nb.col[e.slot as usize] as usize;
-                let vj = ctx.walls.transform_velocity(near, e.mask, parts.v[j]);
-                let c = 2.0 * vol * k.laplacian_factor(norm2(e.rel).sqrt());
-                for d in 0..3 {
-                    lap[d] += c * (vj[d] - vi[d]);
-                }
-            }
             for d in 0..3 {
-                a[d] += nu * lap[d];
+                a[d] += nu * lap_v[i][d];
             }
         }
         *vs = [

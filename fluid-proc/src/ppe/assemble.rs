@@ -95,10 +95,9 @@ impl PpeSystem {
                     }
                     let xj = parts.x[j];
                     let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                    let r = norm2(rel).sqrt();
-                    *c = (2.0 * vol * k.laplacian_factor(r)) as MatVal;
+                    let (gf, lf) = k.grad_and_laplacian_factors(norm2(rel));
+                    *c = (2.0 * vol * lf) as MatVal;
                     let vj = vstar[j];
-                    let gf = k.grad_factor(r);
                     div += vol
                         * gf
                         * ((vj[0] - vi[0]) * rel[0]
@@ -110,8 +109,8 @@ impl PpeSystem {
                 for e in &nb.img[nb.img_row(i)] {
                     let slot = e.slot as usize - range.start;
                     let j = cols[slot] as usize;
-                    let r = norm2(e.rel).sqrt();
-                    let c = 2.0 * vol * k.laplacian_factor(r);
+                    let (gf, lf) = k.grad_and_laplacian_factors(norm2(e.rel));
+                    let c = 2.0 * vol * lf;
                     if j != i {
                         val[slot] = (val[slot] as f64 + c) as MatVal;
                     }
@@ -131,7 +130,6 @@ impl PpeSystem {
                     ];
                     let m = walls.mirror_velocity(near, e.mask, vf);
                     let vj = [m[0] + inp.gdt[0], m[1] + inp.gdt[1], m[2] + inp.gdt[2]];
-                    let gf = k.grad_factor(r);
                     div += vol
                         * gf
                         * ((vj[0] - vi[0]) * e.rel[0]

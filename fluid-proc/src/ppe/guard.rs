@@ -1,16 +1,22 @@
 //! Guard against a singular PPE (fluid-isph.md §2.5 "Guards"): a connected blob of unknowns
 //! that touches no Dirichlet (free-surface) particle has only Neumann conditions, so K is
-//! singular on it. Such blobs are found by union–find over the neighbour graph, and the
-//! highest particle of each is pinned to p = 0 (a gauge choice, as for a closed, full tank).
+//! singular on it. The highest particle of each such blob is pinned to p = 0 (a gauge choice,
+//! as for a closed, full tank).
+//!
+//! Two particles are connected when they are neighbours (the lists hold the pairs closer than
+//! r_e, the pairs of the PPE's off-diagonal entries): the blobs are found by union–find, and a
+//! blob is anchored when one of its unknowns has a Dirichlet neighbour.
 
-use crate::linalg3::{norm2, sub};
+use rayon::prelude::*;
+
 use crate::neighbours::lists::NeighbourLists;
 
-/// Reusable union–find buffers.
+/// Reusable buffers.
 #[derive(Debug, Default)]
 pub(crate) struct BlobGuard {
-    parent: Vec<u32>,
+    seed: Vec<bool>,
     anchored: Vec<bool>,
+    parent: Vec<u32>,
     top: Vec<u32>,
 }
 
@@ -25,29 +31,30 @@ impl BlobGuard {
     }
 
     /// Marks one particle per unanchored blob as Dirichlet; returns how many were pinned.
-    /// Two particles are connected when they are closer than `re` (the interaction radius;
-    /// a Verlet list also holds pairs up to r_e + skin).
     pub fn pin_unanchored(
         &mut self,
         nb: &NeighbourLists,
         dirichlet: &mut [bool],
         x: &[[f64; 3]],
-        re: f64,
     ) -> usize {
         let n = dirichlet.len();
-        let re2 = re * re;
+        let dir: &[bool] = dirichlet;
+        // Seeds: unknowns with a Dirichlet neighbour (in parallel).
+        self.seed.resize(n, false);
+        self.seed.par_iter_mut().enumerate().for_each(|(i, s)| {
+            *s = !dir[i] && nb.col[nb.row(i)].iter().any(|&j| dir[j as usize]);
+        });
+        // Blobs of unknowns by union–find over their pairs, rows in index (cell) order: the
+        // rows are read in memory order. A flood from the seeds visits the rows in graph
+        // order instead and was measured slower at 128 000 particles (cache misses).
         self.parent.clear();
         self.parent.extend(0..n as u32);
         for i in 0..n {
-            if dirichlet[i] {
+            if dir[i] {
                 continue;
             }
             for &j in &nb.col[nb.row(i)] {
-                // Pairs of a Verlet list beyond r_e do not interact (zero matrix entries).
-                if (j as usize) <= i
-                    || dirichlet[j as usize]
-                    || norm2(sub(x[i], x[j as usize])) >= re2
-                {
+                if (j as usize) <= i || dir[j as usize] {
                     continue;
                 }
                 let a = Self::find(&mut self.parent, i as u32);
@@ -62,39 +69,100 @@ impl BlobGuard {
         self.anchored.clear();
         self.anchored.resize(n, false);
         for i in 0..n {
-            if !dirichlet[i] {
-                continue;
-            }
-            for &j in &nb.col[nb.row(i)] {
-                if !dirichlet[j as usize] && norm2(sub(x[i], x[j as usize])) < re2 {
-                    let r = Self::find(&mut self.parent, j);
-                    self.anchored[r as usize] = true;
-                }
+            if self.seed[i] {
+                let r = Self::find(&mut self.parent, i as u32);
+                self.anchored[r as usize] = true;
             }
         }
         self.top.clear();
         self.top.resize(n, u32::MAX);
-        let mut pinned = 0;
+        let mut any = false;
         for i in 0..n {
-            if dirichlet[i] {
+            if dir[i] {
                 continue;
             }
             let r = Self::find(&mut self.parent, i as u32) as usize;
             if self.anchored[r] {
                 continue;
             }
+            any = true;
             let t = self.top[r];
             if t == u32::MAX || x[i][2] > x[t as usize][2] {
                 self.top[r] = i as u32;
             }
         }
-        for r in 0..n {
-            let t = self.top[r];
+        if !any {
+            return 0;
+        }
+        let mut pinned = 0;
+        for &t in &self.top {
             if t != u32::MAX {
                 dirichlet[t as usize] = true;
                 pinned += 1;
             }
         }
         pinned
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Lists of a chain graph given as undirected edges (self included in every row, rows
+    /// increasing, as the neighbour search makes them).
+    fn lists(n: usize, edges: &[(u32, u32)]) -> NeighbourLists {
+        let mut rows: Vec<Vec<u32>> = (0..n as u32).map(|i| vec![i]).collect();
+        for &(a, b) in edges {
+            rows[a as usize].push(b);
+            rows[b as usize].push(a);
+        }
+        let mut nb = NeighbourLists::default();
+        nb.row_ptr.push(0);
+        for mut r in rows {
+            r.sort_unstable();
+            nb.col.extend(r);
+            nb.row_ptr.push(nb.col.len() as u32);
+        }
+        nb
+    }
+
+    /// Three blobs: {0,1,2} touches the Dirichlet particle 3; {4,5,6} and {7} touch none.
+    /// The two unanchored blobs get their highest particle pinned (5 and 7), nothing else
+    /// changes; a second call finds every blob anchored.
+    #[test]
+    fn each_unanchored_blob_gets_its_highest_particle_pinned() {
+        let nb = lists(8, &[(0, 1), (1, 2), (2, 3), (4, 5), (5, 6)]);
+        let mut dir = vec![false, false, false, true, false, false, false, false];
+        let x: Vec<[f64; 3]> = [0.0, 0.1, 0.2, 0.3, 0.1, 0.5, 0.2, 0.0]
+            .iter()
+            .map(|&z| [0.0, 0.0, z])
+            .collect();
+        let mut g = BlobGuard::default();
+        assert_eq!(g.pin_unanchored(&nb, &mut dir, &x), 2);
+        assert_eq!(
+            dir,
+            vec![false, false, false, true, false, true, false, true]
+        );
+        assert_eq!(g.pin_unanchored(&nb, &mut dir, &x), 0);
+    }
+
+    /// A long chain anchored at one end only is anchored throughout (the flood crosses every
+    /// level), and with no Dirichlet particle at all one particle, the highest, is pinned.
+    #[test]
+    fn long_chain_is_anchored_from_one_end() {
+        let n = 2000;
+        let edges: Vec<(u32, u32)> = (0..n as u32 - 1).map(|i| (i, i + 1)).collect();
+        let nb = lists(n, &edges);
+        let x: Vec<[f64; 3]> = (0..n).map(|i| [0.0, 0.0, (i % 7) as f64]).collect();
+        let mut dir = vec![false; n];
+        dir[n - 1] = true;
+        let mut g = BlobGuard::default();
+        assert_eq!(g.pin_unanchored(&nb, &mut dir, &x), 0);
+        let mut dir = vec![false; n];
+        assert_eq!(g.pin_unanchored(&nb, &mut dir, &x), 1);
+        let pinned: Vec<usize> = (0..n).filter(|&i| dir[i]).collect();
+        // Highest z is 6; the first particle reaching it (i = 6) is kept by the strict test.
+        assert_eq!(pinned, vec![6]);
     }
 }

@@ -428,3 +428,41 @@ fn rough_surface_particle_below_flat_lambda_is_free_surface_jittered_tank() {
         }
     }
 }
+
+/// The neighbour lists hold exactly the pairs closer than r_e (self included, rows increasing,
+/// `self_slot` at i), against an all-pairs search: a jittered tank (jitter 0.3 d, so pairs lie
+/// at every distance around r_e) and a droplet high above it, with and without a Verlet skin.
+/// This pins the cell search's run pruning and its branch-free filter (docs/isph.md §8.4).
+#[test]
+fn neighbour_lists_match_an_all_pairs_search() {
+    for skin in [0.0, 0.3] {
+        let params = IsphParams {
+            initial_jitter_over_d: 0.3,
+            neighbour_skin_over_d: skin,
+            ..Default::default()
+        };
+        let drop = WaterBlock {
+            min_m: [5.0, 5.0, 12.0],
+            max_m: [7.0, 7.0, 14.0],
+            initial_velocity_m_s: [0.0; 3],
+        };
+        let f = tank_with_water(BoxFaces::default(), vec![], vec![drop], params);
+        let (x, re2) = (&f.parts.x, f.re * f.re);
+        let mut pairs = 0;
+        for i in 0..x.len() {
+            let all: Vec<u32> = (0..x.len() as u32)
+                .filter(|&j| norm2(crate::linalg3::sub(x[i], x[j as usize])) < re2)
+                .collect();
+            let row = &f.nb.col[f.nb.row(i)];
+            assert_eq!(row, &all[..], "skin {skin}: row {i}");
+            assert_eq!(f.nb.col[f.nb.self_slot[i] as usize] as usize, i);
+            pairs += row.len();
+        }
+        // Enough pairs that the comparison means something (about 50 per particle inside).
+        assert!(
+            pairs > 30 * x.len(),
+            "{pairs} pairs for {} particles",
+            x.len()
+        );
+    }
+}
