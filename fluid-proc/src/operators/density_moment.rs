@@ -34,8 +34,9 @@ pub(crate) fn lattice_shepard_sum(ctx: &OpContext<'_>, d: f64) -> f64 {
 /// predictor's viscous Laplacian of the fluid particles' velocity
 /// ⟨∇²v⟩_i = 2 Σ_j V (v_j − v_i) F_ij (paper eq. 9 applied to v, the Morris form of
 /// fluid-isph.md §2.4), wall images carrying the slip-ratio velocity (§4.3 item 6); zero for
-/// solid particles, and for every particle without `with_lap`. It is summed here because it visits the same pairs with the same kernel
-/// evaluation (F = −(W'/r) r²/(r² + η²)): one pass over the lists instead of two.
+/// solid particles, and for every particle without `with_lap`. It is summed here because it
+/// visits the same pairs with the same kernel evaluation (F = −(W'/r) r²/(r² + η²)): one pass
+/// over the lists instead of two (docs/isph.md §8.4).
 pub(crate) fn compute(
     ctx: &OpContext<'_>,
     nb: &NeighbourLists,
