@@ -46,7 +46,7 @@ impl BlobGuard {
         });
         // Blobs of unknowns by union–find over their pairs, rows in index (cell) order: the
         // rows are read in memory order. A flood from the seeds visits the rows in graph
-        // order instead and was measured slower at 128 000 particles (cache misses).
+        // order instead and was measured slower at 128 000 particles (docs/isph.md §8.4).
         self.parent.clear();
         self.parent.extend(0..n as u32);
         for i in 0..n {
