@@ -16,6 +16,7 @@ use rayon::prelude::*;
 use crate::kernel::Kernel;
 use crate::linalg3::{Sym3, add_outer, dot, eigenvector, inverse, min_eigenvalue, mul, norm2};
 use crate::neighbours::lists::NeighbourLists;
+use crate::operators::density_moment::lattice_offsets;
 use crate::particles::Particles;
 
 /// Thresholds and scan size.
@@ -83,19 +84,12 @@ pub enum SurfaceNormal {
 /// C2, lattice), below 1.001 one layer down (λ = 0.965). Measured on that particle: 1.12–1.13
 /// per step for 14 steps, p_i 2.4 → 12 kPa, |v| → 1.99 m/s.
 pub(crate) fn flat_surface_lambda(k: &Kernel, d: f64, volume: f64) -> f64 {
-    let re = k.support();
-    let n = (re / d).ceil() as i64;
     let mut m: Sym3 = [0.0; 6];
-    for a in -n..=n {
-        for b in -n..=n {
-            for c in -n..=0 {
-                let rel = [-(a as f64) * d, -(b as f64) * d, -(c as f64) * d];
-                let r = norm2(rel).sqrt();
-                if r > 0.0 && r < re {
-                    // (x_j − x_i) ⊗ ∇W_ij = −g(r) rel ⊗ rel, rel = x_i − x_j (as in ρ̂, m).
-                    add_outer(&mut m, rel, -volume * k.grad_factor(r));
-                }
-            }
+    for rel in lattice_offsets(d, k.support(), true) {
+        let r = norm2(rel).sqrt();
+        if r > 0.0 {
+            // (x_j − x_i) ⊗ ∇W_ij = −g(r) rel ⊗ rel, rel = x_i − x_j (as in ρ̂, m).
+            add_outer(&mut m, rel, -volume * k.grad_factor(r));
         }
     }
     min_eigenvalue(&m)

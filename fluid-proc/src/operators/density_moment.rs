@@ -10,23 +10,33 @@ use crate::linalg3::{Sym3, add_outer, min_eigenvalue, norm2};
 use crate::neighbours::lists::NeighbourLists;
 use crate::particles::{ParticleKind, Particles};
 
-/// Σ_j V W_ij on a perfect cubic lattice of spacing d (self included): the reference
-/// ρ0_ref/ρ0 of fluid-isph.md §2.3 (1.00081 for the cubic spline with h = 1.2 d).
-pub(crate) fn lattice_shepard_sum(ctx: &OpContext<'_>, d: f64) -> f64 {
-    let re = ctx.kernel.support();
-    let m = (re / d).ceil() as i64 + 1;
-    let mut s = 0.0;
-    for i in -m..=m {
-        for j in -m..=m {
-            for k in -m..=m {
-                let r = ((i * i + j * j + k * k) as f64).sqrt() * d;
-                if r < re {
-                    s += ctx.volume * ctx.kernel.w(r);
+/// The offsets x_i − x_j of the neighbours j within `re` (r < re, self included) of a particle
+/// i of a cubic lattice of spacing d, in a fixed order; with `half_space`, only the neighbours
+/// of the half-lattice below i (j at heights ≤ i's: the top layer of a flat free surface).
+pub(crate) fn lattice_offsets(d: f64, re: f64, half_space: bool) -> Vec<[f64; 3]> {
+    let n = (re / d).ceil() as i64;
+    let mut out = Vec::new();
+    for a in -n..=n {
+        for b in -n..=n {
+            for c in -n..=if half_space { 0 } else { n } {
+                // x_j = (a, b, c) d relative to x_i.
+                let rel = [-(a as f64) * d, -(b as f64) * d, -(c as f64) * d];
+                if norm2(rel) < re * re {
+                    out.push(rel);
                 }
             }
         }
     }
-    s
+    out
+}
+
+/// Σ_j V W_ij on a perfect cubic lattice of spacing d (self included): the reference
+/// ρ0_ref/ρ0 of fluid-isph.md §2.3 (1.00081 for the cubic spline with h = 1.2 d).
+pub(crate) fn lattice_shepard_sum(ctx: &OpContext<'_>, d: f64) -> f64 {
+    lattice_offsets(d, ctx.kernel.support(), false)
+        .iter()
+        .map(|rel| ctx.volume * ctx.kernel.w(norm2(*rel).sqrt()))
+        .sum()
 }
 
 /// Fills ρ̂ (normalised by the lattice sum so that an undisturbed lattice gives exactly ρ0),
