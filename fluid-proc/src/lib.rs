@@ -4,8 +4,8 @@
 //!   (α_d = 5e-3 at Δt = 5e-4 s, scaled ∝ Δt) and ρ̂ normalised by the initial lattice's
 //!   summation density (the ρ0_ref of fluid-isph.md §2.3): [`Fluid::step`].
 //! - SPH operators eqs. (7)–(9) on a compact kernel of radius r_e = 2.4 d ([`KernelKind`]).
-//! - PPE assembled on the neighbour pattern and solved by faer's preconditioned CG, warm-started
-//!   from the previous pressure ([`PreconditionerKind`]).
+//! - PPE assembled on the neighbour pattern and solved by preconditioned CG (multigrid or
+//!   Jacobi), warm-started from the extrapolated pressure ([`PreconditionerKind`]).
 //! - Free surface: Marrone et al. 2010, eqs. (10)–(13), both stages.
 //! - Polygon walls by the method of images (fluid-isph.md §4.3): tank, box obstacles, planar
 //!   polygons, contributing to density, moment matrix, PPE, gradient, divergence, viscosity

@@ -71,11 +71,14 @@ impl CellList {
     }
 
     /// Visits the particle index ranges of the cells around `x` that can hold a point closer
-    /// than `radius` (≤ the cell edge): of the 27 cells around x's cell, as 9 contiguous runs
-    /// along x, the runs whose y–z distance from x is below `radius` (a run off both the y
-    /// and the z face of x's cell is skipped when x is far enough from that edge; about one
-    /// visit in ten is saved at random positions). The clamped boundary cells keep this exact:
-    /// a particle clamped into a cell lies beyond that cell's face as seen from x.
+    /// than `radius` (≤ the cell edge): of the 27 cells around x's cell, as up to 9 contiguous
+    /// runs along x, the runs whose y–z distance from x is below `radius` (a run off both the
+    /// y and the z face of x's cell is skipped when x is far enough from that edge), each
+    /// trimmed to the cells whose box is within `radius` of x (a run's end cell is left out
+    /// when x is farther than √(radius² − ρ²) from the face to it, ρ the run's y–z distance).
+    /// At uniform positions this tests about 20.6 of the 27 cells (24.4 without the
+    /// trimming). The clamped boundary cells keep this exact: a particle clamped into a cell
+    /// lies beyond that cell's face as seen from x.
     #[inline(always)]
     pub fn for_each_run_within(
         &self,
@@ -99,15 +102,20 @@ impl CellList {
             }
         };
         let r2 = radius * radius;
+        let (gx0, gx1) = (gap(0, x0), gap(0, x1));
         for z in z0..=z1 {
             let gz = gap(2, z);
             for y in y0..=y1 {
                 let gy = gap(1, y);
-                if gy * gy + gz * gz >= r2 {
+                let rho2 = gy * gy + gz * gz;
+                if rho2 >= r2 {
                     continue;
                 }
-                let a = self.cell_start[grid.index([x0, y, z])] as usize;
-                let b = self.cell_start[grid.index([x1, y, z]) + 1] as usize;
+                // x0 == c[0] (or x1 == c[0]) at the grid's ends: gap 0, always kept.
+                let xa = if gx0 * gx0 + rho2 < r2 { x0 } else { c[0] };
+                let xb = if gx1 * gx1 + rho2 < r2 { x1 } else { c[0] };
+                let a = self.cell_start[grid.index([xa, y, z])] as usize;
+                let b = self.cell_start[grid.index([xb, y, z]) + 1] as usize;
                 if a < b {
                     f(a, b);
                 }

@@ -53,16 +53,19 @@ impl BlobGuard {
             if dir[i] {
                 continue;
             }
+            // The root of i's blob, kept across the row: it changes only when this row links
+            // it under a smaller root (one find per pair instead of two).
+            let mut a = Self::find(&mut self.parent, i as u32);
             for &j in &nb.col[nb.row(i)] {
                 if (j as usize) <= i || dir[j as usize] {
                     continue;
                 }
-                let a = Self::find(&mut self.parent, i as u32);
                 let b = Self::find(&mut self.parent, j);
                 if a != b {
                     // Link the larger root under the smaller: deterministic.
                     let (lo, hi) = if a < b { (a, b) } else { (b, a) };
                     self.parent[hi as usize] = lo;
+                    a = lo;
                 }
             }
         }

@@ -4,8 +4,8 @@
 //! each coarser level merges 2×2×2 cells. Interactions reach at most r_e, so every coarse
 //! operator is a 27-point stencil on its grid. Prolongation P is piecewise constant (plain
 //! aggregation), coarse operators are Galerkin (Pᵀ K P: exact sums of the fine entries),
-//! smoothing is damped Jacobi, and the coarsest level (≤ `COARSEST` cells) is solved by a dense
-//! Cholesky factorisation. Dirichlet (free-surface) rows are left out of the aggregates (their
+//! smoothing is damped Jacobi, and the coarsest level (≤ `COARSEST` cells) is solved exactly
+//! by an envelope Cholesky factorisation ([`super::envelope`]). Dirichlet (free-surface) rows are left out of the aggregates (their
 //! P rows are zero).
 //!
 //! Only *active* cells are stored: those holding at least one unknown (level 1) or an active
@@ -27,7 +27,8 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 use serde::Deserialize;
 
-use super::solve::PpeOperator;
+use super::envelope::EnvelopeCholesky;
+use super::solve::{PpeOperator, map_rows_sum};
 
 /// Largest coarsest level solved directly.
 const COARSEST: usize = 256;
@@ -90,9 +91,8 @@ pub(crate) struct Multigrid {
     cell_start: Vec<u32>,
     /// Grid index → compact index, scratch of the setup (sized to the finest grid).
     compact_of: Vec<u32>,
-    /// Dense Cholesky factor (lower, row-major) of the coarsest level; empty if it failed.
-    chol: Vec<f64>,
-    dense: Vec<f64>,
+    /// Cholesky factor of the coarsest level (envelope storage).
+    coarsest: EnvelopeCholesky,
     omega: f64,
     sweeps: usize,
     cycle: MultigridCycle,
@@ -336,9 +336,7 @@ impl Multigrid {
                 }
             });
         }
-        let (sym, val) = op.mat.parts();
-        let row_ptr = sym.row_ptr();
-        let col = sym.col_idx();
+        let (row_ptr, col, val) = op.parts();
         {
             let agg = &self.agg;
             let lut = &self.lut;
@@ -403,64 +401,25 @@ impl Multigrid {
 
     fn factor_coarsest(&mut self) {
         let l = self.levels.last().expect("at least one level");
-        let m = l.n();
-        self.dense.clear();
-        self.dense.resize(m * m, 0.0);
-        let a = &mut self.dense;
-        for c in 0..m {
-            for (&v, &j) in l.a[c].iter().zip(&l.nbr[c]) {
-                if j != NONE {
-                    a[c * m + j as usize] += v;
-                }
-            }
-        }
-        // In-place Cholesky A = L Lᵀ (lower triangle, row-major).
-        for j in 0..m {
-            let mut s = a[j * m + j];
-            for k in 0..j {
-                s -= a[j * m + k] * a[j * m + k];
-            }
-            if s.is_nan() || s <= 0.0 {
-                self.chol.clear();
-                return;
-            }
-            let ljj = s.sqrt();
-            a[j * m + j] = ljj;
-            for i in j + 1..m {
-                let mut t = a[i * m + j];
-                for k in 0..j {
-                    t -= a[i * m + k] * a[j * m + k];
-                }
-                a[i * m + j] = t / ljj;
-            }
-        }
-        std::mem::swap(&mut self.chol, &mut self.dense);
+        let entries = |c: usize| {
+            l.a[c]
+                .iter()
+                .zip(&l.nbr[c])
+                .filter(|(_, j)| **j != NONE)
+                .map(|(&v, &j)| (j as usize, v))
+        };
+        self.coarsest.factor(l.n(), entries);
     }
 
     fn coarsest_solve(&self, r: &[f64], e: &mut [f64], t: &mut [f64]) {
         let l = self.levels.last().expect("at least one level");
-        let m = l.n();
-        if self.chol.is_empty() {
+        if !self.coarsest.is_factored() {
             // Fallback: damped-Jacobi sweeps from zero (a symmetric polynomial in D⁻¹A).
             e.fill(0.0);
             l.smooth(r, e, t, self.omega, 20);
             return;
         }
-        let a = &self.chol;
-        for i in 0..m {
-            let mut s = r[i];
-            for k in 0..i {
-                s -= a[i * m + k] * e[k];
-            }
-            e[i] = s / a[i * m + i];
-        }
-        for i in (0..m).rev() {
-            let mut s = e[i];
-            for k in i + 1..m {
-                s -= a[k * m + i] * e[k];
-            }
-            e[i] = s / a[i * m + i];
-        }
+        self.coarsest.solve(r, e);
     }
 
     /// Sums the fine vector `v` (Dirichlet rows excluded) into the level-1 cells: `out[c]`.
@@ -475,8 +434,15 @@ impl Multigrid {
         });
     }
 
-    /// z = M r.
-    pub fn vcycle(&self, op: &PpeOperator<'_>, r: &[f64], z: &mut [f64]) {
+    /// z = M r; returns rᵀz, summed in the last pass over z per row chunk of
+    /// [`CHUNK`] rows (`partial`, one slot per chunk) and the chunks in order (deterministic).
+    pub fn vcycle(
+        &self,
+        op: &PpeOperator<'_>,
+        r: &[f64],
+        z: &mut [f64],
+        partial: &mut [f64],
+    ) -> f64 {
         let mut guard = self.work.lock().unwrap_or_else(|e| e.into_inner());
         let w = &mut *guard;
         let omega = self.omega;
@@ -505,20 +471,29 @@ impl Multigrid {
         self.cycle_level(0, w);
         let e1 = &w.e[1];
         let agg = &self.agg;
-        z.par_iter_mut().zip(agg.par_iter()).for_each(|(z, &a)| {
+        let additive = self.cycle == MultigridCycle::Additive;
+        // Prolongation (and, additive, the last pass: rᵀz with it).
+        let rz = map_rows_sum(z, partial, |i, zi| {
+            let a = agg[i];
             if a != NONE {
-                *z += e1[a as usize];
+                *zi += e1[a as usize];
             }
+            r[i] * *zi
         });
-        if self.cycle == MultigridCycle::Multiplicative {
-            let t0 = &mut w.t[0];
-            for _ in 0..self.sweeps {
-                op.apply_slices(t0, z);
-                z.par_iter_mut()
-                    .zip(r.par_iter().zip(t0.par_iter().zip(inv.par_iter())))
-                    .for_each(|(z, (r, (t, d)))| *z += omega * d * (r - t));
-            }
+        if additive {
+            return rz;
         }
+        let t0 = &mut w.t[0];
+        let mut rz = rz;
+        for _ in 0..self.sweeps {
+            op.apply_slices(t0, z);
+            let t0: &[f64] = t0;
+            rz = map_rows_sum(z, partial, |i, zi| {
+                *zi += omega * inv[i] * (r[i] - t0[i]);
+                r[i] * *zi
+            });
+        }
+        rz
     }
 
     /// Approximately solves A_li e = r on `levels[li]` (work index li + 1), multiplicative.
@@ -744,10 +719,17 @@ mod tests {
             let x: Vec<f64> = (0..n).map(|i| ((i * 37 % 11) as f64 - 5.0) / 3.0).collect();
             let y: Vec<f64> = (0..n).map(|i| ((i * 17 % 13) as f64 - 6.0) / 5.0).collect();
             let (mut mx, mut my) = (vec![0.0; n], vec![0.0; n]);
-            mg.vcycle(&op, &x, &mut mx);
-            mg.vcycle(&op, &y, &mut my);
+            let mut partial = vec![0.0; n.div_ceil(crate::ppe::solve::CHUNK)];
+            let xmx = mg.vcycle(&op, &x, &mut mx, &mut partial);
+            mg.vcycle(&op, &y, &mut my, &mut partial);
             let a: f64 = mx.iter().zip(&y).map(|(p, q)| p * q).sum();
             let b: f64 = x.iter().zip(&my).map(|(p, q)| p * q).sum();
+            // The returned rᵀz is xᵀ M x.
+            let xmx_direct: f64 = mx.iter().zip(&x).map(|(p, q)| p * q).sum();
+            assert!(
+                (xmx - xmx_direct).abs() <= 1e-12 * xmx_direct.abs(),
+                "{cycle:?}"
+            );
             // Round-off of a few thousand products: 1e-10 relative.
             assert!(
                 (a - b).abs() <= 1e-10 * a.abs().max(b.abs()),
