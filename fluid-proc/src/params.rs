@@ -74,10 +74,11 @@ pub struct IsphParams {
     /// expansion. Default: `lambda_inner` of the paper, 0.9 (measured need: `docs/isph.md`).
     pub density_relaxation_min_lambda: f64,
     /// Relative residual ‖b − K p‖/‖b‖ at which the PPE solve stops. fluid-isph.md §1 and §7.2
-    /// recommend 1e-6; the default 1e-3 gives the same Martin & Moyce fronts as 1e-4 and 1e-6
-    /// to the printed digit (d = 10 and 5 mm), the same hydrostatic pressure to 0.01 Pa, the
-    /// 5.1 unresolved force within 0.2 % (the resolved impact peak moves by ±4 % between 1e-5
-    /// and 1e-3 without a trend), and needs 27 % fewer iterations than 1e-4 (docs/isph.md §8.5).
+    /// recommend 1e-6; the default 1e-4 gives the same Martin & Moyce front to the printed digit,
+    /// passes the hydrostatic and resolved-body accuracy tests, and needs about 40 % fewer
+    /// iterations (docs/isph.md §8.2–8.3). 1e-3 saves another 27 % of the iterations with the
+    /// same fronts and forces, but a disordered start no longer settles (jittered tank: 63 %
+    /// pressure error against 25 % allowed; docs/isph.md §8.5), so it is opt-in.
     pub ppe_tolerance: f64,
     /// Iteration cap of the PPE solve; reaching it is a reported failure. 1000 (about 6× the
     /// measured cold-start Jacobi count at 128 000 particles, fluid-isph.md §2.5).
@@ -216,7 +217,7 @@ impl Default for IsphParams {
             density_relaxation: 5.0e-3,
             density_relaxation_reference_dt_s: 5.0e-4,
             density_relaxation_min_lambda: 0.9,
-            ppe_tolerance: 1.0e-3,
+            ppe_tolerance: 1.0e-4,
             ppe_max_iterations: 1000,
             ppe_initial_guess: PpeInitialGuess::Extrapolated,
             preconditioner: PreconditionerKind::Multigrid,

@@ -5,8 +5,8 @@
 //! operator is a 27-point stencil on its grid. Prolongation P is piecewise constant (plain
 //! aggregation), coarse operators are Galerkin (Pᵀ K P: exact sums of the fine entries),
 //! smoothing is damped Jacobi, and the coarsest level (≤ `COARSEST` cells) is solved exactly
-//! by an envelope Cholesky factorisation ([`super::envelope`]). Dirichlet (free-surface) rows are left out of the aggregates (their
-//! P rows are zero).
+//! by an envelope Cholesky factorisation ([`super::envelope`]). Dirichlet (free-surface) rows
+//! are left out of the aggregates (their P rows are zero).
 //!
 //! Only *active* cells are stored: those holding at least one unknown (level 1) or an active
 //! child (coarser levels). The grid spans the tank and its splash room, of which the water
@@ -435,7 +435,8 @@ impl Multigrid {
     }
 
     /// z = M r; returns rᵀz, summed in the last pass over z per row chunk of
-    /// [`CHUNK`] rows (`partial`, one slot per chunk) and the chunks in order (deterministic).
+    /// [`super::solve::CHUNK`] rows (`partial`, one slot per chunk) and the chunks in order
+    /// (deterministic).
     pub fn vcycle(
         &self,
         op: &PpeOperator<'_>,

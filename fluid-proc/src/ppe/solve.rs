@@ -29,7 +29,7 @@ use crate::params::PreconditionerKind;
 /// Rows per parallel chunk of every pass (also the unit of the deterministic reductions).
 pub(crate) const CHUNK: usize = 2048;
 
-/// The PPE matrix K in CSR form (columns sorted within each row).
+/// The PPE matrix K in CSR form.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PpeOperator<'a> {
     row_ptr: &'a [u32],
@@ -39,7 +39,7 @@ pub(crate) struct PpeOperator<'a> {
 
 impl<'a> PpeOperator<'a> {
     /// Wraps CSR arrays: `row_ptr` a non-decreasing prefix sum ending at `col.len()`, column
-    /// indices < n (checked in debug builds; the cell-ordered neighbour search guarantees it).
+    /// indices < n (checked in debug builds; the neighbour search guarantees it).
     pub fn new(row_ptr: &'a [u32], col: &'a [u32], val: &'a [MatVal]) -> Self {
         let n = row_ptr.len() - 1;
         debug_assert_eq!(row_ptr[n] as usize, col.len());
@@ -359,7 +359,7 @@ mod tests {
 
     /// The fused recurrence converges to the tolerance in the *true* residual (not only its
     /// own recurrence), from a cold and a warm start, in the iteration count CG needs for a
-    /// 7-point Laplacian on 24³ with Jacobi (κ ≈ 240: well under 200 iterations for 1e-8).
+    /// 7-point Laplacian on 24³ with Jacobi (κ ≈ 250: √κ/2 · ln(2/ε) ≈ 160 for ε = 1e-8).
     #[test]
     fn converges_in_the_true_residual() {
         let m = 24;
