@@ -5,7 +5,8 @@
 //! Run: `cargo bench -p fluid-proc --bench isph_throughput`
 //! Environment: `BENCH_STEPS_16K` (default 200), `BENCH_STEPS_128K` (default 100),
 //! `BENCH_PRECONDITIONER` (`multigrid` | `jacobi`), `BENCH_ONLY` (`16k` | `128k`),
-//! `BENCH_SKIN` (`neighbour_skin_over_d`, default 0), `BENCH_PPE_TOLERANCE` (default 1e-6),
+//! `BENCH_SKIN` (`neighbour_skin_over_d`, default 0), `BENCH_PPE_TOLERANCE` (default: the
+//! solver's),
 //! `BENCH_SCENE=tank` (water at rest,
 //! 0.4 × 0.2 × 0.2 m in a 0.4 × 0.2 × 0.3 m tank: the same particle counts, no motion),
 //! `BENCH_PARAMS` (an `IsphParams` JSON object, e.g. `'{"multigrid_smoothing_sweeps": 2}'`,
