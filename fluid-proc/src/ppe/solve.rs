@@ -106,6 +106,8 @@ pub(crate) fn map_rows_sum(
     partial: &mut [f64],
     f: impl Fn(usize, &mut f64) -> f64 + Sync,
 ) -> f64 {
+    // One slot per chunk: a shorter `partial` would silently drop chunks from the zip.
+    assert_eq!(partial.len(), v.len().div_ceil(CHUNK));
     v.par_chunks_mut(CHUNK)
         .zip(partial.par_iter_mut())
         .enumerate()
@@ -127,6 +129,8 @@ fn map_rows2_sum(
     partial: &mut [f64],
     f: impl Fn(usize, &mut f64, &mut f64) -> f64 + Sync,
 ) -> f64 {
+    assert_eq!(partial.len(), a.len().div_ceil(CHUNK));
+    assert_eq!(a.len(), b.len());
     a.par_chunks_mut(CHUNK)
         .zip(b.par_chunks_mut(CHUNK))
         .zip(partial.par_iter_mut())
