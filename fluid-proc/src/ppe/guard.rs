@@ -17,17 +17,58 @@ pub(crate) struct BlobGuard {
     seed: Vec<bool>,
     anchored: Vec<bool>,
     parent: Vec<u32>,
+    /// Pairs between the two halves of the rows (united after the halves).
+    cross: Vec<(u32, u32)>,
     top: Vec<u32>,
 }
 
 impl BlobGuard {
-    fn find(parent: &mut [u32], mut a: u32) -> u32 {
-        while parent[a as usize] != a {
-            let g = parent[parent[a as usize] as usize];
-            parent[a as usize] = g;
+    /// Root of `a` in the forest `parent` holding particles `off..off + parent.len()` (path
+    /// halving).
+    fn find(parent: &mut [u32], off: u32, mut a: u32) -> u32 {
+        while parent[(a - off) as usize] != a {
+            let g = parent[(parent[(a - off) as usize] - off) as usize];
+            parent[(a - off) as usize] = g;
             a = g;
         }
         a
+    }
+
+    /// Unites the pairs (i, j > i) of unknowns with i in `off..off + parent.len()` and j in the
+    /// same range, in row order; pairs whose j lies beyond the range go to `cross`. Roots are
+    /// linked larger under smaller, so a forest of one range only points into that range.
+    fn unite_range(
+        nb: &NeighbourLists,
+        dir: &[bool],
+        parent: &mut [u32],
+        off: usize,
+        cross: &mut Vec<(u32, u32)>,
+    ) {
+        let end = off + parent.len();
+        let o = off as u32;
+        for i in off..end {
+            if dir[i] {
+                continue;
+            }
+            // The root of i's blob, kept across the row: it changes only when this row links
+            // it under a smaller root (one find per pair instead of two).
+            let mut a = Self::find(parent, o, i as u32);
+            for &j in &nb.col[nb.row(i)] {
+                if (j as usize) <= i || dir[j as usize] {
+                    continue;
+                }
+                if j as usize >= end {
+                    cross.push((i as u32, j));
+                    continue;
+                }
+                let b = Self::find(parent, o, j);
+                if a != b {
+                    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                    parent[(hi - o) as usize] = lo;
+                    a = lo;
+                }
+            }
+        }
     }
 
     /// Marks one particle per unanchored blob as Dirichlet; returns how many were pinned.
@@ -47,33 +88,36 @@ impl BlobGuard {
         // Blobs of unknowns by union–find over their pairs, rows in index (cell) order: the
         // rows are read in memory order. A flood from the seeds visits the rows in graph
         // order instead and was measured slower at 128 000 particles (docs/isph.md §8.4).
+        // The two halves of the rows are united in parallel, each on its own part of the
+        // forest, then the pairs between them (a layer of cells; docs/isph.md §8.5). The
+        // partition, and with it the pinned particles, does not depend on the split.
         self.parent.clear();
         self.parent.extend(0..n as u32);
-        for i in 0..n {
-            if dir[i] {
-                continue;
-            }
-            // The root of i's blob, kept across the row: it changes only when this row links
-            // it under a smaller root (one find per pair instead of two).
-            let mut a = Self::find(&mut self.parent, i as u32);
-            for &j in &nb.col[nb.row(i)] {
-                if (j as usize) <= i || dir[j as usize] {
-                    continue;
-                }
-                let b = Self::find(&mut self.parent, j);
-                if a != b {
-                    // Link the larger root under the smaller: deterministic.
-                    let (lo, hi) = if a < b { (a, b) } else { (b, a) };
-                    self.parent[hi as usize] = lo;
-                    a = lo;
-                }
+        self.cross.clear();
+        {
+            let mid = n / 2;
+            let (lo, hi) = self.parent.split_at_mut(mid);
+            let cross = &mut self.cross;
+            rayon::join(
+                || Self::unite_range(nb, dir, lo, 0, cross),
+                // Rows of the upper half have no pairs beyond n.
+                || Self::unite_range(nb, dir, hi, mid, &mut Vec::new()),
+            );
+        }
+        for &(i, j) in &self.cross {
+            let a = Self::find(&mut self.parent, 0, i);
+            let b = Self::find(&mut self.parent, 0, j);
+            if a != b {
+                // Link the larger root under the smaller: deterministic.
+                let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                self.parent[hi as usize] = lo;
             }
         }
         self.anchored.clear();
         self.anchored.resize(n, false);
         for i in 0..n {
             if self.seed[i] {
-                let r = Self::find(&mut self.parent, i as u32);
+                let r = Self::find(&mut self.parent, 0, i as u32);
                 self.anchored[r as usize] = true;
             }
         }
@@ -84,7 +128,7 @@ impl BlobGuard {
             if dir[i] {
                 continue;
             }
-            let r = Self::find(&mut self.parent, i as u32) as usize;
+            let r = Self::find(&mut self.parent, 0, i as u32) as usize;
             if self.anchored[r] {
                 continue;
             }
@@ -150,18 +194,21 @@ mod tests {
         assert_eq!(g.pin_unanchored(&nb, &mut dir, &x), 0);
     }
 
-    /// A long chain anchored at one end only is anchored throughout (the flood crosses every
-    /// level), and with no Dirichlet particle at all one particle, the highest, is pinned.
+    /// A long chain anchored at one end only is anchored throughout (connectivity crosses the
+    /// split between the two halves united in parallel, from either side), and with no
+    /// Dirichlet particle at all one particle, the highest, is pinned.
     #[test]
     fn long_chain_is_anchored_from_one_end() {
         let n = 2000;
         let edges: Vec<(u32, u32)> = (0..n as u32 - 1).map(|i| (i, i + 1)).collect();
         let nb = lists(n, &edges);
         let x: Vec<[f64; 3]> = (0..n).map(|i| [0.0, 0.0, (i % 7) as f64]).collect();
-        let mut dir = vec![false; n];
-        dir[n - 1] = true;
         let mut g = BlobGuard::default();
-        assert_eq!(g.pin_unanchored(&nb, &mut dir, &x), 0);
+        for anchor in [n - 1, 0] {
+            let mut dir = vec![false; n];
+            dir[anchor] = true;
+            assert_eq!(g.pin_unanchored(&nb, &mut dir, &x), 0, "anchor {anchor}");
+        }
         let mut dir = vec![false; n];
         assert_eq!(g.pin_unanchored(&nb, &mut dir, &x), 1);
         let pinned: Vec<usize> = (0..n).filter(|&i| dir[i]).collect();
