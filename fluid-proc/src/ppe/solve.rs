@@ -353,6 +353,21 @@ mod tests {
         (rp, col, val)
     }
 
+    /// Jacobi-preconditioned solve of the test systems (diagonal 6 everywhere, as built by
+    /// [`laplacian`]).
+    fn jacobi_solve(
+        solver: &mut PpeSolver,
+        op: PpeOperator<'_>,
+        b: &[f64],
+        x: &mut [f64],
+        tolerance: f64,
+        max_iterations: usize,
+    ) -> Result<PpeReport, FluidError> {
+        let diag = vec![6.0; b.len()];
+        let kind = PreconditionerKind::Jacobi;
+        solver.solve(op, &diag, b, x, kind, tolerance, max_iterations, 1)
+    }
+
     fn true_relative_residual(op: &PpeOperator<'_>, b: &[f64], x: &[f64]) -> f64 {
         let mut y = vec![0.0; b.len()];
         op.apply_slices(&mut y, x);
@@ -373,38 +388,15 @@ mod tests {
         let b: Vec<f64> = (0..n)
             .map(|i| ((i * 7919) % 101) as f64 / 101.0 - 0.3)
             .collect();
-        let diag = vec![6.0; n];
         let mut solver = PpeSolver::default();
         let mut x = vec![0.0; n];
-        let rep = solver
-            .solve(
-                op,
-                &diag,
-                &b,
-                &mut x,
-                PreconditionerKind::Jacobi,
-                1e-8,
-                500,
-                1,
-            )
-            .expect("converges");
+        let rep = jacobi_solve(&mut solver, op, &b, &mut x, 1e-8, 500).expect("converges");
         assert!(rep.iterations > 10 && rep.iterations < 200, "{rep:?}");
         assert!(rep.relative_residual < 1e-8);
         // f32 matrix values, f64 products: the true residual agrees to round-off.
         assert!(true_relative_residual(&op, &b, &x) < 2e-8, "{rep:?}");
         // Warm start at the answer: zero iterations.
-        let rep2 = solver
-            .solve(
-                op,
-                &diag,
-                &b,
-                &mut x,
-                PreconditionerKind::Jacobi,
-                1e-6,
-                500,
-                2,
-            )
-            .expect("converged already");
+        let rep2 = jacobi_solve(&mut solver, op, &b, &mut x, 1e-6, 500).expect("converged already");
         assert_eq!(rep2.iterations, 0);
     }
 
@@ -414,22 +406,10 @@ mod tests {
         let (rp, col, mut val) = laplacian(m);
         let n = m * m * m;
         let b = vec![1.0; n];
-        let diag = vec![6.0; n];
         let mut solver = PpeSolver::default();
         let mut x = vec![0.0; n];
         let op = PpeOperator::new(&rp, &col, &val);
-        let err = solver
-            .solve(
-                op,
-                &diag,
-                &b,
-                &mut x,
-                PreconditionerKind::Jacobi,
-                1e-12,
-                2,
-                3,
-            )
-            .unwrap_err();
+        let err = jacobi_solve(&mut solver, op, &b, &mut x, 1e-12, 2).unwrap_err();
         assert!(
             matches!(err, FluidError::PpeNotConverged { iterations: 2, .. }),
             "{err}"
@@ -438,18 +418,7 @@ mod tests {
         val.iter_mut().for_each(|v| *v = -*v);
         let op = PpeOperator::new(&rp, &col, &val);
         let mut x = vec![0.0; n];
-        let err = solver
-            .solve(
-                op,
-                &diag,
-                &b,
-                &mut x,
-                PreconditionerKind::Jacobi,
-                1e-8,
-                50,
-                4,
-            )
-            .unwrap_err();
+        let err = jacobi_solve(&mut solver, op, &b, &mut x, 1e-8, 50).unwrap_err();
         assert!(
             matches!(
                 err,
@@ -470,7 +439,6 @@ mod tests {
         let op = PpeOperator::new(&rp, &col, &val);
         let n = m * m * m;
         let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
-        let diag = vec![6.0; n];
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -478,17 +446,7 @@ mod tests {
                 .expect("pool");
             pool.install(|| {
                 let mut x = vec![0.0; n];
-                PpeSolver::default()
-                    .solve(
-                        op,
-                        &diag,
-                        &b,
-                        &mut x,
-                        PreconditionerKind::Jacobi,
-                        1e-9,
-                        500,
-                        1,
-                    )
+                jacobi_solve(&mut PpeSolver::default(), op, &b, &mut x, 1e-9, 500)
                     .expect("converges");
                 x
             })
