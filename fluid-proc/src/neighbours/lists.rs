@@ -68,30 +68,35 @@ impl<T> SyncPtr<T> {
 }
 
 /// Appends the entries `j` of `cand` with `keep(j)`, without a branch on the test: every
-/// candidate is written at the end and the length advances by the test's outcome (about one
-/// candidate in five is kept, at random, which a branch would mispredict).
+/// candidate is written into the spare capacity (no zero fill first) and the length advances by
+/// the test's outcome (about one candidate in five is kept, at random, which a branch would
+/// mispredict).
 #[inline(always)]
 fn keep_within(out: &mut Vec<u32>, cand: &[u32], keep: impl Fn(u32) -> bool) {
-    let mut len = out.len();
-    out.resize(len + cand.len(), 0);
+    out.reserve(cand.len());
+    let spare = &mut out.spare_capacity_mut()[..cand.len()];
+    let mut kept = 0;
     for &j in cand {
-        out[len] = j;
-        len += keep(j) as usize;
+        spare[kept].write(j);
+        kept += keep(j) as usize;
     }
-    out.truncate(len);
+    // SAFETY: the first `kept` spare slots were written above.
+    unsafe { out.set_len(out.len() + kept) };
 }
 
 /// Appends a + k for the points `xs[k]` closer to `xi` than √`r2`, branch-free as
 /// [`keep_within`].
 #[inline(always)]
 fn keep_run_within(out: &mut Vec<u32>, a: usize, xs: &[[f64; 3]], xi: [f64; 3], r2: f64) {
-    let mut len = out.len();
-    out.resize(len + xs.len(), 0);
+    out.reserve(xs.len());
+    let spare = &mut out.spare_capacity_mut()[..xs.len()];
+    let mut kept = 0;
     for (k, xj) in xs.iter().enumerate() {
-        out[len] = (a + k) as u32;
-        len += (norm2(sub(xi, *xj)) < r2) as usize;
+        spare[kept].write((a + k) as u32);
+        kept += (norm2(sub(xi, *xj)) < r2) as usize;
     }
-    out.truncate(len);
+    // SAFETY: the first `kept` spare slots were written above.
+    unsafe { out.set_len(out.len() + kept) };
 }
 
 impl NeighbourLists {

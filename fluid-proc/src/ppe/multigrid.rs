@@ -448,15 +448,18 @@ impl Multigrid {
         let w = &mut *guard;
         let omega = self.omega;
         let inv = &self.fine_inv_diag;
-        z.par_iter_mut()
-            .zip(r.par_iter().zip(inv.par_iter()))
-            .for_each(|(z, (r, d))| *z = omega * d * r);
+        let additive = self.cycle == MultigridCycle::Additive;
         let rest = &mut w.r[1..];
         match self.cycle {
             MultigridCycle::Additive => {
+                // The fine Jacobi term ω D⁻¹ r does not feed the coarse correction here: it is
+                // formed in the prolongation pass below (one pass over the rows fewer).
                 self.restrict_fine(|i| r[i], &mut rest[0]);
             }
             MultigridCycle::Multiplicative => {
+                z.par_iter_mut()
+                    .zip(r.par_iter().zip(inv.par_iter()))
+                    .for_each(|(z, (r, d))| *z = omega * d * r);
                 let t0 = &mut w.t[0];
                 for _ in 1..self.sweeps {
                     op.apply_slices(t0, z);
@@ -472,9 +475,11 @@ impl Multigrid {
         self.cycle_level(0, w);
         let e1 = &w.e[1];
         let agg = &self.agg;
-        let additive = self.cycle == MultigridCycle::Additive;
-        // Prolongation (and, additive, the last pass: rᵀz with it).
+        // Prolongation (additive: z = ω D⁻¹ r + P e, the last pass, with rᵀz).
         let rz = map_rows_sum(z, partial, |i, zi| {
+            if additive {
+                *zi = omega * inv[i] * r[i];
+            }
             let a = agg[i];
             if a != NONE {
                 *zi += e1[a as usize];
