@@ -62,3 +62,29 @@ fn kernel_derivative_matches_finite_difference() {
         assert!((a - b).abs() < 1e-5 * b.abs(), "{:?}: {a} vs {b}", k.kind);
     }
 }
+
+/// The lane form of the Wendland kernel (used by the pair passes, docs/isph.md §8.6) gives
+/// exactly the scalar W(r) and W'(r)/r (equal as numbers; beyond the support the lanes' W'/r
+/// is −0.0 where the scalar returns 0.0), at r = 0, inside the support, at its edge and beyond.
+#[test]
+fn wendland_lanes_equal_the_scalar_kernel() {
+    let k = Kernel::new(KernelKind::WendlandC2, 0.024, 0.01);
+    assert!(k.is_wendland());
+    let re = k.support();
+    let rs: Vec<f64> = (0..=1300).map(|n| n as f64 * 1e-3 * re).collect();
+    for chunk in rs.chunks_exact(4) {
+        let r2 = [
+            chunk[0] * chunk[0],
+            chunk[1] * chunk[1],
+            chunk[2] * chunk[2],
+            chunk[3] * chunk[3],
+        ];
+        let (mut w, mut g) = ([0.0; 4], [0.0; 4]);
+        k.wendland_lanes(&r2, &mut w, &mut g);
+        for l in 0..4 {
+            let r = r2[l].sqrt();
+            assert_eq!(w[l], k.w(r), "W at r = {r}");
+            assert_eq!(g[l], k.grad_factor(r), "W'/r at r = {r}");
+        }
+    }
+}

@@ -4,6 +4,7 @@
 use rayon::prelude::*;
 
 use super::OpContext;
+use super::lanes::{self, LANES};
 use crate::linalg3::{Sym3, inverse, mul, norm2};
 use crate::neighbours::lists::NeighbourLists;
 use crate::particles::{ParticleKind, Particles};
@@ -39,7 +40,26 @@ pub(crate) fn pressure_gradient(
         }
     }
     let mut g = [0.0; 3];
-    for &j in &nb.col[nb.row(i)] {
+    let mut cols = &nb.col[nb.row(i)];
+    if k.is_wendland() {
+        // LANES pairs at a time (docs/isph.md §8.6); the self pair adds 0 (its rel is 0).
+        let mut g4 = [[0.0; LANES]; 3];
+        let tail = cols.len() - cols.len() % LANES;
+        for chunk in cols[..tail].chunks_exact(LANES) {
+            let pl = lanes::gather::<false>(chunk, &parts.x, xi, &parts.v, [0.0; 3]);
+            let (mut w, mut gf) = ([0.0; LANES], [0.0; LANES]);
+            k.wendland_lanes(&pl.r2, &mut w, &mut gf);
+            for l in 0..LANES {
+                let f = vol * (parts.p[chunk[l] as usize] - pi) * gf[l];
+                for d in 0..3 {
+                    g4[d][l] += f * pl.rel[d][l];
+                }
+            }
+        }
+        g = std::array::from_fn(|d| lanes::total(&g4[d]));
+        cols = &cols[tail..];
+    }
+    for &j in cols {
         let j = j as usize;
         if j == i {
             continue;

@@ -6,6 +6,7 @@
 use rayon::prelude::*;
 
 use super::OpContext;
+use super::lanes::{self, LANES, PairLanes};
 use crate::linalg3::{Sym3, add_outer, min_eigenvalue, norm2};
 use crate::neighbours::lists::NeighbourLists;
 use crate::particles::{ParticleKind, Particles};
@@ -76,7 +77,17 @@ pub(crate) fn compute(
             let mut s = 0.0;
             let mut mm: Sym3 = [0.0; 6];
             let mut lap = [0.0; 3];
-            for &j in &nb.col[nb.row(i)] {
+            let mut cols = &nb.col[nb.row(i)];
+            if k.is_wendland() {
+                let sums = if lap_on {
+                    wendland_row::<true>(ctx, cols, x, vel, xi, vi)
+                } else {
+                    wendland_row::<false>(ctx, cols, x, vel, xi, vi)
+                };
+                (s, mm, lap) = sums;
+                cols = &cols[cols.len() - cols.len() % LANES..];
+            }
+            for &j in cols {
                 let xj = x[j as usize];
                 let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
                 let r2 = norm2(rel);
@@ -117,4 +128,51 @@ pub(crate) fn compute(
             *lam = min_eigenvalue(&mm);
             *lap_i = lap;
         });
+}
+
+/// The sums of [`compute`] over the real neighbours `cols` of a particle at `xi` (velocity
+/// `vi`), for the Wendland kernel, [`LANES`] neighbours at a time with one partial sum per
+/// lane (docs/isph.md §8.6); the last `cols.len() % LANES` neighbours are left to the caller.
+/// The self pair needs no test: its rel is 0, so its outer product and Laplacian terms are 0.
+#[inline(always)]
+fn wendland_row<const LAP: bool>(
+    ctx: &OpContext<'_>,
+    cols: &[u32],
+    x: &[[f64; 3]],
+    vel: &[[f64; 3]],
+    xi: [f64; 3],
+    vi: [f64; 3],
+) -> (f64, Sym3, [f64; 3]) {
+    let k = ctx.kernel;
+    let v = ctx.volume;
+    let mut s = [0.0; LANES];
+    let mut mm = [[0.0; LANES]; 6];
+    let mut lap = [[0.0; LANES]; 3];
+    for chunk in cols.chunks_exact(LANES) {
+        let PairLanes { rel, dv, r2 } = lanes::gather::<LAP>(chunk, x, xi, vel, vi);
+        let (mut w, mut g) = ([0.0; LANES], [0.0; LANES]);
+        k.wendland_lanes(&r2, &mut w, &mut g);
+        for l in 0..LANES {
+            s[l] += v * w[l];
+            // (x_j − x_i) ⊗ ∇W_ij = −g(r) rel ⊗ rel.
+            let a = -v * g[l];
+            mm[0][l] += a * rel[0][l] * rel[0][l];
+            mm[1][l] += a * rel[1][l] * rel[1][l];
+            mm[2][l] += a * rel[2][l] * rel[2][l];
+            mm[3][l] += a * rel[0][l] * rel[1][l];
+            mm[4][l] += a * rel[0][l] * rel[2][l];
+            mm[5][l] += a * rel[1][l] * rel[2][l];
+            if LAP {
+                let c = 2.0 * v * k.laplacian_factor_from(g[l], r2[l]);
+                for d in 0..3 {
+                    lap[d][l] += c * dv[d][l];
+                }
+            }
+        }
+    }
+    (
+        lanes::total(&s),
+        std::array::from_fn(|e| lanes::total(&mm[e])),
+        std::array::from_fn(|d| lanes::total(&lap[d])),
+    )
 }

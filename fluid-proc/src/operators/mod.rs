@@ -4,6 +4,7 @@
 pub(crate) mod collision;
 pub(crate) mod corrector;
 pub(crate) mod density_moment;
+pub(crate) mod lanes;
 pub(crate) mod predictor;
 
 use crate::kernel::Kernel;

@@ -19,6 +19,7 @@ use rayon::prelude::*;
 use crate::linalg3::norm2;
 use crate::neighbours::lists::NeighbourLists;
 use crate::operators::OpContext;
+use crate::operators::lanes::{self, LANES};
 use crate::particles::{ParticleKind, Particles};
 
 /// Storage type of the matrix values: f32 halves the memory traffic of the bandwidth-bound
@@ -87,7 +88,34 @@ impl PpeSystem {
                 let xi = parts.x[i];
                 let vi = vstar[i];
                 let mut div = 0.0;
-                for (c, &j) in val.iter_mut().zip(cols) {
+                let (mut val_rest, mut cols_rest) = (&mut val[..], cols);
+                if k.is_wendland() {
+                    // LANES pairs at a time (docs/isph.md §8.6); the self pair needs no test:
+                    // its rel is 0, so its coefficient and divergence terms are 0.
+                    let mut div4 = [0.0; LANES];
+                    let tail = cols.len() - cols.len() % LANES;
+                    let (head, rest) = val_rest.split_at_mut(tail);
+                    for (vc, chunk) in head
+                        .chunks_exact_mut(LANES)
+                        .zip(cols[..tail].chunks_exact(LANES))
+                    {
+                        let p = lanes::gather::<true>(chunk, &parts.x, xi, vstar, vi);
+                        let (mut w, mut g) = ([0.0; LANES], [0.0; LANES]);
+                        k.wendland_lanes(&p.r2, &mut w, &mut g);
+                        for l in 0..LANES {
+                            let lf = k.laplacian_factor_from(g[l], p.r2[l]);
+                            vc[l] = (2.0 * vol * lf) as MatVal;
+                            div4[l] += vol
+                                * g[l]
+                                * (p.dv[0][l] * p.rel[0][l]
+                                    + p.dv[1][l] * p.rel[1][l]
+                                    + p.dv[2][l] * p.rel[2][l]);
+                        }
+                    }
+                    div = lanes::total(&div4);
+                    (val_rest, cols_rest) = (rest, &cols[tail..]);
+                }
+                for (c, &j) in val_rest.iter_mut().zip(cols_rest) {
                     let j = j as usize;
                     if j == i {
                         *c = 0.0;

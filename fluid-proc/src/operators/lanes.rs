@@ -1,0 +1,56 @@
+//! Neighbour pairs `LANES` at a time in structure-of-arrays form, for the passes over the
+//! neighbour lists whose per-pair arithmetic (distance, Wendland kernel factors, products) then
+//! compiles to vector instructions (docs/isph.md §8.6). Written by hand: the gather of the
+//! neighbours' positions is irregular, which no auto-vectoriser handles, and the arithmetic
+//! after it is regular.
+
+/// Pairs per batch (two SSE2 registers of f64).
+pub(crate) const LANES: usize = 4;
+
+/// One batch of pairs (i, j_l): x_i − x_j, v_j − v_i (when gathered) and |x_i − x_j|².
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PairLanes {
+    pub rel: [[f64; LANES]; 3],
+    pub dv: [[f64; LANES]; 3],
+    pub r2: [f64; LANES],
+}
+
+/// Gathers the batch of neighbours `chunk` (`LANES` indices) of the particle at `xi` with
+/// velocity `vi`; the velocity differences only with `DV` (zero otherwise).
+#[inline(always)]
+pub(crate) fn gather<const DV: bool>(
+    chunk: &[u32],
+    x: &[[f64; 3]],
+    xi: [f64; 3],
+    v: &[[f64; 3]],
+    vi: [f64; 3],
+) -> PairLanes {
+    let mut p = PairLanes {
+        rel: [[0.0; LANES]; 3],
+        dv: [[0.0; LANES]; 3],
+        r2: [0.0; LANES],
+    };
+    for l in 0..LANES {
+        let j = chunk[l] as usize;
+        let xj = x[j];
+        for d in 0..3 {
+            p.rel[d][l] = xi[d] - xj[d];
+        }
+        if DV {
+            let vj = v[j];
+            for d in 0..3 {
+                p.dv[d][l] = vj[d] - vi[d];
+            }
+        }
+    }
+    for l in 0..LANES {
+        p.r2[l] = p.rel[0][l] * p.rel[0][l] + p.rel[1][l] * p.rel[1][l] + p.rel[2][l] * p.rel[2][l];
+    }
+    p
+}
+
+/// Sum of the lanes of a per-lane partial sum.
+#[inline(always)]
+pub(crate) fn total(a: &[f64; LANES]) -> f64 {
+    (a[0] + a[1]) + (a[2] + a[3])
+}
