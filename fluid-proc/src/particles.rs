@@ -57,7 +57,7 @@ impl Particles {
         self.x.len()
     }
 
-    /// Applies `perm` (new index k holds old particle perm[k]) to every array.
+    /// Applies `perm` (new index k holds old particle `perm[k]`) to every array.
     pub fn permute(&mut self, perm: &[u32], s: &mut ReorderScratch) {
         permute(&mut self.x, &mut s.v3, perm);
         permute(&mut self.v, &mut s.v3, perm);

@@ -13,7 +13,7 @@
 pub(crate) struct EnvelopeCholesky {
     /// First column of each row's envelope.
     first: Vec<u32>,
-    /// Start of row i's entries (columns first[i]..=i) in `l`.
+    /// Start of row i's entries (columns `first[i]..=i`) in `l`.
     start: Vec<usize>,
     l: Vec<f64>,
     /// The last factorisation succeeded (the matrix was positive definite).

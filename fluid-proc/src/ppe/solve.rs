@@ -77,7 +77,7 @@ impl<'a> PpeOperator<'a> {
     }
 }
 
-/// Σ_k v_k x[j_k] with four independent partial sums: a single running sum makes every term
+/// Σ_k v_k `x[j_k]` with four independent partial sums: a single running sum makes every term
 /// wait for the previous addition (4 cycles), which bounded the product at one entry per
 /// addition latency; four chains let the loads and multiplications overlap (docs/isph.md §8.5).
 #[inline(always)]
