@@ -179,19 +179,15 @@ impl Kernel {
         self.kind == KernelKind::WendlandC2
     }
 
-    /// W(r) and W'(r)/r of the Wendland C2 kernel at r = √`r2` for `L` pairs at once, the
+    /// (W(r), W'(r)/r) of the Wendland C2 kernel at r = √`r2` for `L` pairs at once, the
     /// formulas of [`Kernel::w`] and [`Kernel::grad_factor`] without a branch (t = 1 − q/2
     /// clamped at 0 gives exactly 0 beyond the support), so that the lanes compile to vector
     /// instructions. Only for [`Kernel::is_wendland`].
     #[inline(always)]
-    pub fn wendland_lanes<const L: usize>(
-        &self,
-        r2: &[f64; L],
-        w: &mut [f64; L],
-        g: &mut [f64; L],
-    ) {
+    pub fn wendland_lanes<const L: usize>(&self, r2: &[f64; L]) -> ([f64; L], [f64; L]) {
         debug_assert!(self.is_wendland());
         let cg = -5.0 * self.sigma * self.inv_h * self.inv_h;
+        let (mut w, mut g) = ([0.0; L], [0.0; L]);
         for l in 0..L {
             let q = r2[l].sqrt() * self.inv_h;
             let t = 1.0 - 0.5 * q;
@@ -200,6 +196,7 @@ impl Kernel {
             w[l] = self.sigma * t2 * t2 * (2.0 * q + 1.0);
             g[l] = cg * t * t * t;
         }
+        (w, g)
     }
 
     /// (W'(r)/r, F(r)) at r = √`r2` ([`Kernel::grad_factor`],

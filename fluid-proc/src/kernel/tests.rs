@@ -79,8 +79,7 @@ fn wendland_lanes_equal_the_scalar_kernel() {
             chunk[2] * chunk[2],
             chunk[3] * chunk[3],
         ];
-        let (mut w, mut g) = ([0.0; 4], [0.0; 4]);
-        k.wendland_lanes(&r2, &mut w, &mut g);
+        let (w, g) = k.wendland_lanes(&r2);
         for l in 0..4 {
             let r = r2[l].sqrt();
             assert_eq!(w[l], k.w(r), "W at r = {r}");

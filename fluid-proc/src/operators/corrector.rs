@@ -44,11 +44,10 @@ pub(crate) fn pressure_gradient(
     if k.is_wendland() {
         // LANES pairs at a time (docs/isph.md §8.6); the self pair adds 0 (its rel is 0).
         let mut g4 = [[0.0; LANES]; 3];
-        let tail = cols.len() - cols.len() % LANES;
+        let tail = lanes::batched_len(cols.len());
         for chunk in cols[..tail].chunks_exact(LANES) {
             let pl = lanes::gather::<false>(chunk, &parts.x, xi, &parts.v, [0.0; 3]);
-            let (mut w, mut gf) = ([0.0; LANES], [0.0; LANES]);
-            k.wendland_lanes(&pl.r2, &mut w, &mut gf);
+            let (_, gf) = k.wendland_lanes(&pl.r2);
             for l in 0..LANES {
                 let f = vol * (parts.p[chunk[l] as usize] - pi) * gf[l];
                 for d in 0..3 {

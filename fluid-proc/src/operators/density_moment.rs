@@ -85,7 +85,7 @@ pub(crate) fn compute(
                     wendland_row::<false>(ctx, cols, x, vel, xi, vi)
                 };
                 (s, mm, lap) = sums;
-                cols = &cols[cols.len() - cols.len() % LANES..];
+                cols = &cols[lanes::batched_len(cols.len())..];
             }
             for &j in cols {
                 let xj = x[j as usize];
@@ -150,8 +150,7 @@ fn wendland_row<const LAP: bool>(
     let mut lap = [[0.0; LANES]; 3];
     for chunk in cols.chunks_exact(LANES) {
         let PairLanes { rel, dv, r2 } = lanes::gather::<LAP>(chunk, x, xi, vel, vi);
-        let (mut w, mut g) = ([0.0; LANES], [0.0; LANES]);
-        k.wendland_lanes(&r2, &mut w, &mut g);
+        let (w, g) = k.wendland_lanes(&r2);
         for l in 0..LANES {
             s[l] += v * w[l];
             // (x_j − x_i) ⊗ ∇W_ij = −g(r) rel ⊗ rel.

@@ -49,6 +49,12 @@ pub(crate) fn gather<const DV: bool>(
     p
 }
 
+/// How many of `n` neighbours fill whole batches (the rest is left to the scalar loop).
+#[inline(always)]
+pub(crate) fn batched_len(n: usize) -> usize {
+    n - n % LANES
+}
+
 /// Sum of the lanes of a per-lane partial sum.
 #[inline(always)]
 pub(crate) fn total(a: &[f64; LANES]) -> f64 {

@@ -93,15 +93,14 @@ impl PpeSystem {
                     // LANES pairs at a time (docs/isph.md §8.6); the self pair needs no test:
                     // its rel is 0, so its coefficient and divergence terms are 0.
                     let mut div4 = [0.0; LANES];
-                    let tail = cols.len() - cols.len() % LANES;
+                    let tail = lanes::batched_len(cols.len());
                     let (head, rest) = val_rest.split_at_mut(tail);
                     for (vc, chunk) in head
                         .chunks_exact_mut(LANES)
                         .zip(cols[..tail].chunks_exact(LANES))
                     {
                         let p = lanes::gather::<true>(chunk, &parts.x, xi, vstar, vi);
-                        let (mut w, mut g) = ([0.0; LANES], [0.0; LANES]);
-                        k.wendland_lanes(&p.r2, &mut w, &mut g);
+                        let (_, g) = k.wendland_lanes(&p.r2);
                         for l in 0..LANES {
                             let lf = k.laplacian_factor_from(g[l], p.r2[l]);
                             vc[l] = (2.0 * vol * lf) as MatVal;
