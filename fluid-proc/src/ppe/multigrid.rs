@@ -339,6 +339,7 @@ impl Multigrid {
         let (row_ptr, col, val) = op.parts();
         {
             let agg = &self.agg;
+            let compact_of = &self.compact_of;
             let lut = &self.lut;
             let off = self.lut_off as i64;
             let start = &self.cell_start;
@@ -358,15 +359,28 @@ impl Multigrid {
                         if agg[i] == NONE {
                             continue;
                         }
-                        for k in row_ptr[i] as usize..row_ptr[i + 1] as usize {
-                            let aj = agg[col[k] as usize];
-                            if aj == NONE {
-                                continue;
+                        // A row is sorted by column and a cell is a contiguous index range,
+                        // so the row's entries come in runs of one neighbour cell each: each
+                        // run is summed in a register, in the order of the entries (bitwise
+                        // the sum entry by entry into `ac[s]`, whose store-to-load chain
+                        // through memory bounded the loop before).
+                        let (mut k, b) = (row_ptr[i] as usize, row_ptr[i + 1] as usize);
+                        while k < b {
+                            let gj = cell_of[col[k] as usize] as usize;
+                            let end = start[gj + 1];
+                            let s = lut[(gj as i64 - g as i64 + off) as usize] as usize;
+                            let mut run = ac[s];
+                            let mut kept = false;
+                            while k < b && col[k] < end {
+                                let keep = agg[col[k] as usize] != NONE;
+                                run += if keep { val[k] as f64 } else { 0.0 };
+                                kept |= keep;
+                                k += 1;
                             }
-                            let gj = cells[aj as usize] as i64;
-                            let s = lut[(gj - g as i64 + off) as usize] as usize;
-                            ac[s] += val[k] as f64;
-                            nc_[s] = aj;
+                            ac[s] = run;
+                            if kept {
+                                nc_[s] = compact_of[gj];
+                            }
                         }
                     }
                 });
