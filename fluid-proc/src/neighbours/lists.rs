@@ -5,6 +5,7 @@ use rayon::prelude::*;
 use super::CellList;
 use super::grid::Grid;
 use crate::linalg3::{dot, norm2, sub};
+use crate::operators::lanes::{LANES, batched_len};
 use crate::particles::{ParticleKind, Particles};
 use crate::walls::Walls;
 
@@ -52,6 +53,7 @@ pub(crate) struct NeighbourLists {
     cand_ptr: Vec<u32>,
     cand_col: Vec<u32>,
     blocks: Vec<BlockBuf>,
+    cols: PositionColumns,
 }
 
 /// Raw pointer that may cross threads; every use writes disjoint ranges.
@@ -84,16 +86,84 @@ fn keep_within(out: &mut Vec<u32>, cand: &[u32], keep: impl Fn(u32) -> bool) {
     unsafe { out.set_len(out.len() + kept) };
 }
 
-/// Appends a + k for the points `xs[k]` closer to `xi` than √`r2`, branch-free as
-/// [`keep_within`].
+/// For each mask of the lanes within the radius (bit l: lane l), the kept lanes in order (the
+/// rest padded, never read) and how many there are. Statics, so that the look-up is a load (as
+/// a `const` the table was folded into branches on the mask bits).
+static KEPT_LANES: [[u32; LANES]; 1 << LANES] = compaction().0;
+static KEPT_COUNT: [u8; 1 << LANES] = compaction().1;
+
+const fn compaction() -> ([[u32; LANES]; 1 << LANES], [u8; 1 << LANES]) {
+    let mut lanes = [[0u32; LANES]; 1 << LANES];
+    let mut count = [0u8; 1 << LANES];
+    let mut m = 0;
+    while m < 1 << LANES {
+        let mut l = 0;
+        while l < LANES {
+            if m & (1 << l) != 0 {
+                lanes[m][count[m] as usize] = l as u32;
+                count[m] += 1;
+            }
+            l += 1;
+        }
+        m += 1;
+    }
+    (lanes, count)
+}
+
+/// Particle positions as three coordinate columns (cell order), for the distance test of the
+/// cell search in lanes.
+#[derive(Debug, Default)]
+struct PositionColumns([Vec<f64>; 3]);
+
+impl PositionColumns {
+    fn fill(&mut self, x: &[[f64; 3]]) {
+        for (d, col) in self.0.iter_mut().enumerate() {
+            col.clear();
+            col.extend(x.iter().map(|p| p[d]));
+        }
+    }
+}
+
+/// Appends the indices k in a..b of the points closer to `xi` than √`r2`, in order. The
+/// distances are tested `LANES` at a time on the coordinate columns (vector instructions;
+/// the same arithmetic as `norm2(sub(xi, x[k]))`, so the same pairs), and each batch's kept
+/// indices are written at once from [`KEPT_LANES`] into the spare capacity, the length
+/// advancing by their count: no branch on the test (about one candidate in five is kept, at
+/// random, which a branch would mispredict).
 #[inline(always)]
-fn keep_run_within(out: &mut Vec<u32>, a: usize, xs: &[[f64; 3]], xi: [f64; 3], r2: f64) {
-    out.reserve(xs.len());
-    let spare = &mut out.spare_capacity_mut()[..xs.len()];
+fn keep_run_within(
+    out: &mut Vec<u32>,
+    cols: &PositionColumns,
+    a: usize,
+    b: usize,
+    xi: [f64; 3],
+    r2: f64,
+) {
+    let n = b - a;
+    out.reserve(n);
+    let spare = &mut out.spare_capacity_mut()[..n];
+    let [xs, ys, zs] = &cols.0;
+    let (xs, ys, zs) = (&xs[a..b], &ys[a..b], &zs[a..b]);
+    let (bx, _) = xs.as_chunks::<LANES>();
+    let (by, _) = ys.as_chunks::<LANES>();
+    let (bz, _) = zs.as_chunks::<LANES>();
     let mut kept = 0;
-    for (k, xj) in xs.iter().enumerate() {
+    for (c, ((px, py), pz)) in bx.iter().zip(by).zip(bz).enumerate() {
+        let mut mask = 0;
+        for l in 0..LANES {
+            let (dx, dy, dz) = (xi[0] - px[l], xi[1] - py[l], xi[2] - pz[l]);
+            mask |= ((dx * dx + dy * dy + dz * dz < r2) as usize) << l;
+        }
+        let first = (a + c * LANES) as u32;
+        // kept ≤ c · LANES, so the batch's LANES slots are within the spare n.
+        for (slot, lane) in spare[kept..kept + LANES].iter_mut().zip(&KEPT_LANES[mask]) {
+            slot.write(first + lane);
+        }
+        kept += KEPT_COUNT[mask] as usize;
+    }
+    for k in batched_len(n)..n {
         spare[kept].write((a + k) as u32);
-        kept += (norm2(sub(xi, *xj)) < r2) as usize;
+        kept += (norm2(sub(xi, [xs[k], ys[k], zs[k]])) < r2) as usize;
     }
     // SAFETY: the first `kept` spare slots were written above.
     unsafe { out.set_len(out.len() + kept) };
@@ -162,6 +232,10 @@ impl NeighbourLists {
         self.blocks.resize_with(nb, BlockBuf::default);
         let re2 = radius * radius;
         let x = &parts.x;
+        if !from_candidates {
+            self.cols.fill(x);
+        }
+        let cols = &self.cols;
         let near = &parts.near;
         let (cand_ptr, cand_col) = (&self.cand_ptr, &self.cand_col);
         self.blocks.par_iter_mut().enumerate().for_each(|(b, buf)| {
@@ -196,7 +270,7 @@ impl NeighbourLists {
                     });
                 } else {
                     cells.for_each_run_within(grid, xi, radius, |a, bnd| {
-                        keep_run_within(&mut buf.col, a, &x[a..bnd], xi, re2);
+                        keep_run_within(&mut buf.col, cols, a, bnd, xi, re2);
                     });
                 }
                 // Rows are increasing (cells in index order, runs contiguous; the candidates
