@@ -766,3 +766,7 @@ mod lattice_tests;
 #[cfg(test)]
 #[path = "tests/walls.rs"]
 mod wall_tests;
+
+#[cfg(test)]
+#[path = "tests/simd.rs"]
+mod simd_tests;

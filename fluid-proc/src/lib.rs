@@ -41,6 +41,7 @@ mod probes;
 mod reactions;
 mod sampling;
 mod setup;
+mod simd;
 mod state_check;
 mod stats;
 mod walls;

@@ -7,6 +7,7 @@ use super::grid::Grid;
 use crate::linalg3::{dot, norm2, sub};
 use crate::operators::lanes::{LANES, batched_len};
 use crate::particles::{ParticleKind, Particles};
+use crate::simd;
 use crate::walls::Walls;
 
 /// Rows per parallel block.
@@ -239,75 +240,80 @@ impl NeighbourLists {
         let near = &parts.near;
         let (cand_ptr, cand_col) = (&self.cand_ptr, &self.cand_col);
         self.blocks.par_iter_mut().enumerate().for_each(|(b, buf)| {
-            let (i0, i1) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
-            buf.col.clear();
-            buf.img.clear();
-            buf.counts.clear();
-            buf.img_counts.clear();
-            buf.self_local.clear();
-            for i in i0..i1 {
-                let xi = x[i];
-                let cell = cells.cell(i);
-                let check_block = walls.cell_has_blockers(cell);
-                let start = buf.col.len();
-                let mut self_local = u32::MAX;
-                if from_candidates {
-                    // Thin-wall blocking was tested when the candidates were searched.
-                    let (r0, r1) = (cand_ptr[i] as usize, cand_ptr[i + 1] as usize);
-                    keep_within(&mut buf.col, &cand_col[r0..r1], |j| {
-                        norm2(sub(xi, x[j as usize])) < re2
-                    });
-                } else if check_block {
-                    cells.for_each_run_within(grid, xi, radius, |a, bnd| {
-                        for (j, xj) in x[a..bnd].iter().enumerate() {
-                            let j = a + j;
-                            if norm2(sub(xi, *xj)) < re2
-                                && (j == i || !walls.blocked(cell, xi, *xj))
-                            {
-                                buf.col.push(j as u32);
+            simd::run(
+                #[inline(always)]
+                || {
+                    let (i0, i1) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+                    buf.col.clear();
+                    buf.img.clear();
+                    buf.counts.clear();
+                    buf.img_counts.clear();
+                    buf.self_local.clear();
+                    for i in i0..i1 {
+                        let xi = x[i];
+                        let cell = cells.cell(i);
+                        let check_block = walls.cell_has_blockers(cell);
+                        let start = buf.col.len();
+                        let mut self_local = u32::MAX;
+                        if from_candidates {
+                            // Thin-wall blocking was tested when the candidates were searched.
+                            let (r0, r1) = (cand_ptr[i] as usize, cand_ptr[i + 1] as usize);
+                            keep_within(&mut buf.col, &cand_col[r0..r1], |j| {
+                                norm2(sub(xi, x[j as usize])) < re2
+                            });
+                        } else if check_block {
+                            cells.for_each_run_within(grid, xi, radius, |a, bnd| {
+                                for (j, xj) in x[a..bnd].iter().enumerate() {
+                                    let j = a + j;
+                                    if norm2(sub(xi, *xj)) < re2
+                                        && (j == i || !walls.blocked(cell, xi, *xj))
+                                    {
+                                        buf.col.push(j as u32);
+                                    }
+                                }
+                            });
+                        } else {
+                            cells.for_each_run_within(grid, xi, radius, |a, bnd| {
+                                keep_run_within(&mut buf.col, cols, a, bnd, xi, re2);
+                            });
+                        }
+                        // Rows are increasing (cells in index order, runs contiguous; the candidates
+                        // were searched so), and i is within its own radius.
+                        if let Ok(k) = buf.col[start..].binary_search(&(i as u32)) {
+                            self_local = k as u32;
+                        }
+                        buf.counts.push((buf.col.len() - start) as u32);
+                        buf.self_local.push(self_local);
+                        let img_start = buf.img.len();
+                        let ni = &near[i];
+                        if images && !ni.is_empty() {
+                            for k in start..buf.col.len() {
+                                let j = buf.col[k] as usize;
+                                let xj = x[j];
+                                // A resolved body is clamped to the walls it touches: they carry its
+                                // weight mechanically, not through a pressure, so the mirror
+                                // continuation of a solid particle's pressure has no hydrostatic
+                                // step (a fluid image has one, fluid-isph.md §4.3). With the step a
+                                // dry prism standing on the floor read the floor's support as force.
+                                let weightless = parts.kind[j] != ParticleKind::Fluid;
+                                walls.for_each_image(xi, ni, xj, &near[j], |mask, rel, img| {
+                                    buf.img.push(ImageEntry {
+                                        slot: (k - start) as u32,
+                                        mask,
+                                        rel,
+                                        gshift: if weightless {
+                                            0.0
+                                        } else {
+                                            dot(gravity, sub(img, xj))
+                                        },
+                                    });
+                                });
                             }
                         }
-                    });
-                } else {
-                    cells.for_each_run_within(grid, xi, radius, |a, bnd| {
-                        keep_run_within(&mut buf.col, cols, a, bnd, xi, re2);
-                    });
-                }
-                // Rows are increasing (cells in index order, runs contiguous; the candidates
-                // were searched so), and i is within its own radius.
-                if let Ok(k) = buf.col[start..].binary_search(&(i as u32)) {
-                    self_local = k as u32;
-                }
-                buf.counts.push((buf.col.len() - start) as u32);
-                buf.self_local.push(self_local);
-                let img_start = buf.img.len();
-                let ni = &near[i];
-                if images && !ni.is_empty() {
-                    for k in start..buf.col.len() {
-                        let j = buf.col[k] as usize;
-                        let xj = x[j];
-                        // A resolved body is clamped to the walls it touches: they carry its
-                        // weight mechanically, not through a pressure, so the mirror
-                        // continuation of a solid particle's pressure has no hydrostatic
-                        // step (a fluid image has one, fluid-isph.md §4.3). With the step a
-                        // dry prism standing on the floor read the floor's support as force.
-                        let weightless = parts.kind[j] != ParticleKind::Fluid;
-                        walls.for_each_image(xi, ni, xj, &near[j], |mask, rel, img| {
-                            buf.img.push(ImageEntry {
-                                slot: (k - start) as u32,
-                                mask,
-                                rel,
-                                gshift: if weightless {
-                                    0.0
-                                } else {
-                                    dot(gravity, sub(img, xj))
-                                },
-                            });
-                        });
+                        buf.img_counts.push((buf.img.len() - img_start) as u32);
                     }
-                }
-                buf.img_counts.push((buf.img.len() - img_start) as u32);
-            }
+                },
+            )
         });
         // Prefix sums.
         self.row_ptr.resize(n + 1, 0);

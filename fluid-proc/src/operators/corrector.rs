@@ -8,11 +8,12 @@ use super::lanes::{self, LANES};
 use crate::linalg3::{Sym3, inverse, mul, norm2};
 use crate::neighbours::lists::NeighbourLists;
 use crate::particles::{ParticleKind, Particles};
+use crate::simd;
 
 /// ⟨∇p⟩_i = Σ_j V (p_j − p_i) ∇W_ij + Σ_images V (p_j' − p_i) ∇W(x_i − x_j'), with the
 /// hydrostatic image pressure p_j' = p_j + ρ0 g·(x_j' − x_j) (fluid-isph.md §4.3 items 3–4).
 /// With `corrected`, multiplied by m_i⁻¹ where λ_i > `lambda_min_for_correction`.
-#[inline]
+#[inline(always)]
 pub(crate) fn pressure_gradient(
     i: usize,
     ctx: &OpContext<'_>,
@@ -140,7 +141,10 @@ pub(crate) fn correct(
             .for_each(|(i, (vi, (fp, fq)))| {
                 let corr = (inp.corrected_gradient && view.lambda[i] > inp.lambda_splash)
                     .then_some(&moment[i]);
-                let g = pressure_gradient(i, ctx, nb, view, corr, inp.min_reference);
+                let g = simd::run(
+                    #[inline(always)]
+                    || pressure_gradient(i, ctx, nb, view, corr, inp.min_reference),
+                );
                 match view.kind[i] {
                     ParticleKind::Fluid => {
                         let s = inp.dt / ctx.rho0;

@@ -10,6 +10,7 @@ use super::lanes::{self, LANES, PairLanes};
 use crate::linalg3::{Sym3, add_outer, min_eigenvalue, norm2};
 use crate::neighbours::lists::NeighbourLists;
 use crate::particles::{ParticleKind, Particles};
+use crate::simd;
 
 /// The offsets x_i − x_j of the neighbours j within `re` (r < re, self included) of a particle
 /// i of a cubic lattice of spacing d, in a fixed order; with `half_space`, only the neighbours
@@ -71,62 +72,67 @@ pub(crate) fn compute(
         .zip(moment.par_iter_mut().zip(lap_v.par_iter_mut()))
         .enumerate()
         .for_each(|(i, ((rho, lam), (m, lap_i)))| {
-            let xi = x[i];
-            let vi = vel[i];
-            let lap_on = with_lap && kind[i] == ParticleKind::Fluid;
-            let mut s = 0.0;
-            let mut mm: Sym3 = [0.0; 6];
-            let mut lap = [0.0; 3];
-            let mut cols = &nb.col[nb.row(i)];
-            if k.is_wendland() {
-                let sums = if lap_on {
-                    wendland_row::<true>(ctx, cols, x, vel, xi, vi)
-                } else {
-                    wendland_row::<false>(ctx, cols, x, vel, xi, vi)
-                };
-                (s, mm, lap) = sums;
-                cols = &cols[lanes::batched_len(cols.len())..];
-            }
-            for &j in cols {
-                let xj = x[j as usize];
-                let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                let r2 = norm2(rel);
-                let r = r2.sqrt();
-                s += v * k.w(r);
-                if r > 0.0 {
-                    // (x_j − x_i) ⊗ ∇W_ij = −g(r) rel ⊗ rel.
-                    let g = k.grad_factor(r);
-                    add_outer(&mut mm, rel, -v * g);
-                    if lap_on {
-                        let c = 2.0 * v * k.laplacian_factor_from(g, r2);
-                        let vj = vel[j as usize];
-                        for d in 0..3 {
-                            lap[d] += c * (vj[d] - vi[d]);
+            simd::run(
+                #[inline(always)]
+                || {
+                    let xi = x[i];
+                    let vi = vel[i];
+                    let lap_on = with_lap && kind[i] == ParticleKind::Fluid;
+                    let mut s = 0.0;
+                    let mut mm: Sym3 = [0.0; 6];
+                    let mut lap = [0.0; 3];
+                    let mut cols = &nb.col[nb.row(i)];
+                    if k.is_wendland() {
+                        let sums = if lap_on {
+                            wendland_row::<true>(ctx, cols, x, vel, xi, vi)
+                        } else {
+                            wendland_row::<false>(ctx, cols, x, vel, xi, vi)
+                        };
+                        (s, mm, lap) = sums;
+                        cols = &cols[lanes::batched_len(cols.len())..];
+                    }
+                    for &j in cols {
+                        let xj = x[j as usize];
+                        let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+                        let r2 = norm2(rel);
+                        let r = r2.sqrt();
+                        s += v * k.w(r);
+                        if r > 0.0 {
+                            // (x_j − x_i) ⊗ ∇W_ij = −g(r) rel ⊗ rel.
+                            let g = k.grad_factor(r);
+                            add_outer(&mut mm, rel, -v * g);
+                            if lap_on {
+                                let c = 2.0 * v * k.laplacian_factor_from(g, r2);
+                                let vj = vel[j as usize];
+                                for d in 0..3 {
+                                    lap[d] += c * (vj[d] - vi[d]);
+                                }
+                            }
                         }
                     }
-                }
-            }
-            for e in &nb.img[nb.img_row(i)] {
-                let r2 = norm2(e.rel);
-                let r = r2.sqrt();
-                s += v * k.w(r);
-                if r > 0.0 {
-                    let g = k.grad_factor(r);
-                    add_outer(&mut mm, e.rel, -v * g);
-                    if lap_on {
-                        let j = nb.col[e.slot as usize] as usize;
-                        let vj = ctx.walls.transform_velocity(&near[i], e.mask, vel[j]);
-                        let c = 2.0 * v * k.laplacian_factor_from(g, r2);
-                        for d in 0..3 {
-                            lap[d] += c * (vj[d] - vi[d]);
+                    for e in &nb.img[nb.img_row(i)] {
+                        let r2 = norm2(e.rel);
+                        let r = r2.sqrt();
+                        s += v * k.w(r);
+                        if r > 0.0 {
+                            let g = k.grad_factor(r);
+                            add_outer(&mut mm, e.rel, -v * g);
+                            if lap_on {
+                                let j = nb.col[e.slot as usize] as usize;
+                                let vj = ctx.walls.transform_velocity(&near[i], e.mask, vel[j]);
+                                let c = 2.0 * v * k.laplacian_factor_from(g, r2);
+                                for d in 0..3 {
+                                    lap[d] += c * (vj[d] - vi[d]);
+                                }
+                            }
                         }
                     }
-                }
-            }
-            *rho = s * scale;
-            *m = mm;
-            *lam = min_eigenvalue(&mm);
-            *lap_i = lap;
+                    *rho = s * scale;
+                    *m = mm;
+                    *lam = min_eigenvalue(&mm);
+                    *lap_i = lap;
+                },
+            )
         });
 }
 

@@ -21,6 +21,7 @@ use crate::neighbours::lists::NeighbourLists;
 use crate::operators::OpContext;
 use crate::operators::lanes::{self, LANES};
 use crate::particles::{ParticleKind, Particles};
+use crate::simd;
 
 /// Storage type of the matrix values: f32 halves the memory traffic of the bandwidth-bound
 /// matrix–vector product (values 4 B + column 4 B per entry instead of 12 B); the relative
@@ -73,119 +74,124 @@ impl PpeSystem {
             .zip(self.diag.par_iter_mut())
             .enumerate()
             .for_each(|(i, (ri, di))| {
-                let range = nb.row(i);
-                // SAFETY: row ranges of distinct i are disjoint.
-                let val = unsafe { rows.row(range.start, range.len()) };
-                let cols = &nb.col[range.clone()];
-                let self_local = nb.self_slot[i] as usize - range.start;
-                if dirichlet[i] {
-                    val.fill(0.0);
-                    val[self_local] = 1.0;
-                    *ri = 0.0;
-                    *di = 1.0;
-                    return;
-                }
-                let xi = parts.x[i];
-                let vi = vstar[i];
-                let mut div = 0.0;
-                let (mut val_rest, mut cols_rest) = (&mut val[..], cols);
-                if k.is_wendland() {
-                    // LANES pairs at a time (docs/isph.md §8.6); the self pair needs no test:
-                    // its rel is 0, so its coefficient and divergence terms are 0.
-                    let mut div4 = [0.0; LANES];
-                    let tail = lanes::batched_len(cols.len());
-                    let (head, rest) = val_rest.split_at_mut(tail);
-                    for (vc, chunk) in head
-                        .chunks_exact_mut(LANES)
-                        .zip(cols[..tail].chunks_exact(LANES))
-                    {
-                        let p = lanes::gather::<true>(chunk, &parts.x, xi, vstar, vi);
-                        let (_, g) = k.wendland_lanes(&p.r2);
-                        for l in 0..LANES {
-                            let lf = k.laplacian_factor_from(g[l], p.r2[l]);
-                            vc[l] = (2.0 * vol * lf) as MatVal;
-                            div4[l] += vol
-                                * g[l]
-                                * (p.dv[0][l] * p.rel[0][l]
-                                    + p.dv[1][l] * p.rel[1][l]
-                                    + p.dv[2][l] * p.rel[2][l]);
+                simd::run(
+                    #[inline(always)]
+                    || {
+                        let range = nb.row(i);
+                        // SAFETY: row ranges of distinct i are disjoint.
+                        let val = unsafe { rows.row(range.start, range.len()) };
+                        let cols = &nb.col[range.clone()];
+                        let self_local = nb.self_slot[i] as usize - range.start;
+                        if dirichlet[i] {
+                            val.fill(0.0);
+                            val[self_local] = 1.0;
+                            *ri = 0.0;
+                            *di = 1.0;
+                            return;
                         }
-                    }
-                    div = lanes::total(&div4);
-                    (val_rest, cols_rest) = (rest, &cols[tail..]);
-                }
-                for (c, &j) in val_rest.iter_mut().zip(cols_rest) {
-                    let j = j as usize;
-                    if j == i {
-                        *c = 0.0;
-                        continue;
-                    }
-                    let xj = parts.x[j];
-                    let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                    let (gf, lf) = k.grad_and_laplacian_factors(norm2(rel));
-                    *c = (2.0 * vol * lf) as MatVal;
-                    let vj = vstar[j];
-                    div += vol
-                        * gf
-                        * ((vj[0] - vi[0]) * rel[0]
-                            + (vj[1] - vi[1]) * rel[1]
-                            + (vj[2] - vi[2]) * rel[2]);
-                }
-                let mut image_source = 0.0;
-                let near = &parts.near[i];
-                for e in &nb.img[nb.img_row(i)] {
-                    let slot = e.slot as usize - range.start;
-                    let j = cols[slot] as usize;
-                    let (gf, lf) = k.grad_and_laplacian_factors(norm2(e.rel));
-                    let c = 2.0 * vol * lf;
-                    if j != i {
-                        val[slot] = (val[slot] as f64 + c) as MatVal;
-                    }
-                    image_source += c * rho0 * e.gshift;
-                    // The image fluid is the hydrostatic continuation of the real one (its
-                    // pressure is p_j + ρ0 g·(x_j' − x_j)), so it falls with gravity like the
-                    // real fluid: only the flow part v* − Δt g is mirrored. Mirroring all of v*
-                    // would impose the wall's gravity load twice (once through the velocity
-                    // jump, once through the image pressure). The map is the mirror (normal
-                    // reversed) whatever the slip ratio: the divergence is about
-                    // impermeability only (fluid-isph.md §4.3 item 5; the slip ratio is a
-                    // viscous-term matter, item 6).
-                    let vf = [
-                        vstar[j][0] - inp.gdt[0],
-                        vstar[j][1] - inp.gdt[1],
-                        vstar[j][2] - inp.gdt[2],
-                    ];
-                    let m = walls.mirror_velocity(near, e.mask, vf);
-                    let vj = [m[0] + inp.gdt[0], m[1] + inp.gdt[1], m[2] + inp.gdt[2]];
-                    div += vol
-                        * gf
-                        * ((vj[0] - vi[0]) * e.rel[0]
-                            + (vj[1] - vi[1]) * e.rel[1]
-                            + (vj[2] - vi[2]) * e.rel[2]);
-                }
-                let mut kii = 0.0f64;
-                for (c, &j) in val.iter_mut().zip(cols) {
-                    let j = j as usize;
-                    kii += *c as f64;
-                    *c = if dirichlet[j] { 0.0 } else { -*c };
-                }
-                val[self_local] = kii as MatVal;
-                // The density-invariance term needs a complete kernel support: where λ_i is at
-                // or below `relax_min_lambda` the summation density is truncated (thin sheets,
-                // the front), and the term would read that as expansion.
-                // Solid (resolved-body) particles never move, so their summation density
-                // measures the body's shape (a deficit next to every dry face), not a
-                // compression: they get no relaxation term.
-                let relax = if parts.lambda[i] > inp.relax_min_lambda
-                    && parts.kind[i] == ParticleKind::Fluid
-                {
-                    inp.alpha * (rho0 - parts.rho_hat[i]) / (inp.dt * inp.dt)
-                } else {
-                    0.0
-                };
-                let b = rho0 / inp.dt * div + relax;
-                *ri = -b + image_source;
-                *di = kii;
+                        let xi = parts.x[i];
+                        let vi = vstar[i];
+                        let mut div = 0.0;
+                        let (mut val_rest, mut cols_rest) = (&mut val[..], cols);
+                        if k.is_wendland() {
+                            // LANES pairs at a time (docs/isph.md §8.6); the self pair needs no test:
+                            // its rel is 0, so its coefficient and divergence terms are 0.
+                            let mut div4 = [0.0; LANES];
+                            let tail = lanes::batched_len(cols.len());
+                            let (head, rest) = val_rest.split_at_mut(tail);
+                            for (vc, chunk) in head
+                                .chunks_exact_mut(LANES)
+                                .zip(cols[..tail].chunks_exact(LANES))
+                            {
+                                let p = lanes::gather::<true>(chunk, &parts.x, xi, vstar, vi);
+                                let (_, g) = k.wendland_lanes(&p.r2);
+                                for l in 0..LANES {
+                                    let lf = k.laplacian_factor_from(g[l], p.r2[l]);
+                                    vc[l] = (2.0 * vol * lf) as MatVal;
+                                    div4[l] += vol
+                                        * g[l]
+                                        * (p.dv[0][l] * p.rel[0][l]
+                                            + p.dv[1][l] * p.rel[1][l]
+                                            + p.dv[2][l] * p.rel[2][l]);
+                                }
+                            }
+                            div = lanes::total(&div4);
+                            (val_rest, cols_rest) = (rest, &cols[tail..]);
+                        }
+                        for (c, &j) in val_rest.iter_mut().zip(cols_rest) {
+                            let j = j as usize;
+                            if j == i {
+                                *c = 0.0;
+                                continue;
+                            }
+                            let xj = parts.x[j];
+                            let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+                            let (gf, lf) = k.grad_and_laplacian_factors(norm2(rel));
+                            *c = (2.0 * vol * lf) as MatVal;
+                            let vj = vstar[j];
+                            div += vol
+                                * gf
+                                * ((vj[0] - vi[0]) * rel[0]
+                                    + (vj[1] - vi[1]) * rel[1]
+                                    + (vj[2] - vi[2]) * rel[2]);
+                        }
+                        let mut image_source = 0.0;
+                        let near = &parts.near[i];
+                        for e in &nb.img[nb.img_row(i)] {
+                            let slot = e.slot as usize - range.start;
+                            let j = cols[slot] as usize;
+                            let (gf, lf) = k.grad_and_laplacian_factors(norm2(e.rel));
+                            let c = 2.0 * vol * lf;
+                            if j != i {
+                                val[slot] = (val[slot] as f64 + c) as MatVal;
+                            }
+                            image_source += c * rho0 * e.gshift;
+                            // The image fluid is the hydrostatic continuation of the real one (its
+                            // pressure is p_j + ρ0 g·(x_j' − x_j)), so it falls with gravity like the
+                            // real fluid: only the flow part v* − Δt g is mirrored. Mirroring all of v*
+                            // would impose the wall's gravity load twice (once through the velocity
+                            // jump, once through the image pressure). The map is the mirror (normal
+                            // reversed) whatever the slip ratio: the divergence is about
+                            // impermeability only (fluid-isph.md §4.3 item 5; the slip ratio is a
+                            // viscous-term matter, item 6).
+                            let vf = [
+                                vstar[j][0] - inp.gdt[0],
+                                vstar[j][1] - inp.gdt[1],
+                                vstar[j][2] - inp.gdt[2],
+                            ];
+                            let m = walls.mirror_velocity(near, e.mask, vf);
+                            let vj = [m[0] + inp.gdt[0], m[1] + inp.gdt[1], m[2] + inp.gdt[2]];
+                            div += vol
+                                * gf
+                                * ((vj[0] - vi[0]) * e.rel[0]
+                                    + (vj[1] - vi[1]) * e.rel[1]
+                                    + (vj[2] - vi[2]) * e.rel[2]);
+                        }
+                        let mut kii = 0.0f64;
+                        for (c, &j) in val.iter_mut().zip(cols) {
+                            let j = j as usize;
+                            kii += *c as f64;
+                            *c = if dirichlet[j] { 0.0 } else { -*c };
+                        }
+                        val[self_local] = kii as MatVal;
+                        // The density-invariance term needs a complete kernel support: where λ_i is at
+                        // or below `relax_min_lambda` the summation density is truncated (thin sheets,
+                        // the front), and the term would read that as expansion.
+                        // Solid (resolved-body) particles never move, so their summation density
+                        // measures the body's shape (a deficit next to every dry face), not a
+                        // compression: they get no relaxation term.
+                        let relax = if parts.lambda[i] > inp.relax_min_lambda
+                            && parts.kind[i] == ParticleKind::Fluid
+                        {
+                            inp.alpha * (rho0 - parts.rho_hat[i]) / (inp.dt * inp.dt)
+                        } else {
+                            0.0
+                        };
+                        let b = rho0 / inp.dt * div + relax;
+                        *ri = -b + image_source;
+                        *di = kii;
+                    },
+                )
             });
     }
 }
