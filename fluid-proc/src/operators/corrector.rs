@@ -29,7 +29,8 @@ pub(crate) fn pressure_gradient(
     if min_reference {
         let re2 = k.support() * k.support();
         for &j in &nb.col[nb.row(i)] {
-            // Neighbours within r_e only (a Verlet list also holds pairs up to r_e + skin).
+            // Neighbours within r_e only (the lists hold exactly those, also with a Verlet
+            // skin, whose candidates are filtered to r_e every step; kept as a guard).
             let xj = parts.x[j as usize];
             if norm2([xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]]) < re2 {
                 pi = pi.min(parts.p[j as usize]);

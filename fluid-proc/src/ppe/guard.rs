@@ -61,6 +61,10 @@ impl BlobGuard {
                     cross.push((i as u32, j));
                     continue;
                 }
+                // Most neighbours already hang directly under i's root (one blob): no find.
+                if parent[(j - o) as usize] == a {
+                    continue;
+                }
                 let b = Self::find(parent, o, j);
                 if a != b {
                     let (lo, hi) = if a < b { (a, b) } else { (b, a) };
