@@ -434,7 +434,7 @@ fn rough_surface_particle_below_flat_lambda_is_free_surface_jittered_tank() {
 /// at every distance around r_e) and a droplet high above it, with and without a Verlet skin.
 /// This pins the cell search's run pruning and its branch-free filter (docs/isph.md §8.4).
 #[test]
-fn neighbour_lists_match_an_all_pairs_search() {
+fn neighbour_and_image_lists_match_an_all_pairs_search() {
     for skin in [0.0, 0.3] {
         let params = IsphParams {
             initial_jitter_over_d: 0.3,
@@ -448,7 +448,7 @@ fn neighbour_lists_match_an_all_pairs_search() {
         };
         let f = tank_with_water(BoxFaces::default(), vec![], vec![drop], params);
         let (x, re2) = (&f.parts.x, f.re * f.re);
-        let mut pairs = 0;
+        let (mut pairs, mut images) = (0, 0);
         for i in 0..x.len() {
             let all: Vec<u32> = (0..x.len() as u32)
                 .filter(|&j| norm2(crate::linalg3::sub(x[i], x[j as usize])) < re2)
@@ -457,6 +457,31 @@ fn neighbour_lists_match_an_all_pairs_search() {
             assert_eq!(row, &all[..], "skin {skin}: row {i}");
             assert_eq!(f.nb.col[f.nb.self_slot[i] as usize] as usize, i);
             pairs += row.len();
+            // Images: every admissible transform of every neighbour across faces near both,
+            // tested directly (no distance bound), in list order.
+            let (ni, mut want) = (&f.parts.near[i], Vec::new());
+            for (k, &j) in row.iter().enumerate() {
+                let nj = &f.parts.near[j as usize];
+                for mask in 1..1u8 << ni.n {
+                    let faces_near_j = (0..ni.n as usize)
+                        .filter(|b| mask & (1 << b) != 0)
+                        .all(|b| nj.ids[..nj.n as usize].contains(&ni.ids[b]));
+                    if ni.ok_masks & (1 << mask) == 0 || !faces_near_j {
+                        continue;
+                    }
+                    let img = f.walls.transform_point(ni, mask, x[j as usize]);
+                    let rel = crate::linalg3::sub(x[i], img);
+                    if norm2(rel) < re2 && f.walls.in_solid(img) {
+                        want.push((f.nb.row(i).start + k, mask, rel.map(f64::to_bits)));
+                    }
+                }
+            }
+            let got: Vec<_> = f.nb.img[f.nb.img_row(i)]
+                .iter()
+                .map(|e| (e.slot as usize, e.mask, e.rel.map(f64::to_bits)))
+                .collect();
+            assert_eq!(got, want, "skin {skin}: images of row {i}");
+            images += got.len();
         }
         // Enough pairs that the comparison means something (about 50 per particle inside).
         assert!(
@@ -464,5 +489,8 @@ fn neighbour_lists_match_an_all_pairs_search() {
             "{pairs} pairs for {} particles",
             x.len()
         );
+        // The walls' images are about a fifth of the pairs in this tank (floor, sides, edges,
+        // corners).
+        assert!(images > pairs / 10, "{images} images for {pairs} pairs");
     }
 }

@@ -33,6 +33,8 @@ pub(crate) const MAX_NEAR: usize = 4;
 pub(crate) struct NearPlanes {
     pub n: u8,
     pub ids: [u16; MAX_NEAR],
+    /// Signed distance to each face of `ids` (positive: the fluid side), m.
+    pub s: [f64; MAX_NEAR],
     /// Bit m (1 ≤ m < 2^n) set when mask m is an admissible transform for this particle:
     /// orthogonal faces, at most one non-tank face, and T x_i inside solid.
     pub ok_masks: u16,
@@ -42,10 +44,6 @@ impl NearPlanes {
     #[inline(always)]
     pub fn is_empty(&self) -> bool {
         self.n == 0
-    }
-    #[inline(always)]
-    pub fn contains(&self, id: u16) -> bool {
-        self.ids[..self.n as usize].contains(&id)
     }
 }
 
@@ -320,6 +318,7 @@ impl Walls {
             let n = near.n as usize;
             if n < MAX_NEAR {
                 near.ids[n] = fi;
+                near.s[n] = s;
                 dist[n] = dd;
                 near.n += 1;
             } else {
@@ -330,6 +329,7 @@ impl Walls {
                     .unwrap();
                 if dd < wd {
                     near.ids[worst] = fi;
+                    near.s[worst] = s;
                     dist[worst] = dd;
                 }
             }
@@ -360,7 +360,8 @@ impl Walls {
     }
 
     /// Visits the admissible images of x_j seen from x_i: calls `f(mask, x_i − T x_j, T x_j)`
-    /// for each with |x_i − T x_j| < r_e.
+    /// for each with |x_i − T x_j| < r_e. `ni` and `nj` must be the near faces of x_i and x_j
+    /// at these positions (their signed distances serve the distance bound below).
     #[inline]
     pub fn for_each_image(
         &self,
@@ -371,17 +372,43 @@ impl Walls {
         mut f: impl FnMut(u8, [f64; 3], [f64; 3]),
     ) {
         let re2 = self.re * self.re;
+        // x_j's signed distances to x_i's faces, and which of them x_j is near (an image
+        // reflects only across faces near both: beyond r_e from a face, x_j's mirror is
+        // farther than r_e from x_i).
+        let (mut sj, mut shared) = ([0.0; MAX_NEAR], 0u8);
+        for b in 0..ni.n as usize {
+            if let Some(k) = nj.ids[..nj.n as usize]
+                .iter()
+                .position(|&id| id == ni.ids[b])
+            {
+                sj[b] = nj.s[k];
+                shared |= 1 << b;
+            }
+        }
+        if shared == 0 {
+            return;
+        }
+        // Reflections across orthogonal faces move x_j along each normal by −2 s_j(b), so
+        // |x_i − T x_j|² = |x_i − x_j|² + 4 Σ_b s_i(b) s_j(b) (s = signed distance, positive
+        // on the fluid side). That bound rejects most candidates before the transform; its
+        // margin (1e-6 of r_e², far above rounding and the 1e-9 orthogonality tolerance) keeps
+        // every image the exact test below would keep.
+        let r2 = norm2(sub(xi, xj));
+        let reject = re2 * (1.0 + 1e-6);
         let mut m = ni.ok_masks;
         while m != 0 {
             let mask = m.trailing_zeros() as u8;
             m &= m - 1;
-            let mut all_in_j = true;
+            if mask & !shared != 0 {
+                continue;
+            }
+            let mut lift = 0.0;
             for b in 0..ni.n as usize {
-                if mask & (1 << b) != 0 && !nj.contains(ni.ids[b]) {
-                    all_in_j = false;
+                if mask & (1 << b) != 0 {
+                    lift += ni.s[b] * sj[b];
                 }
             }
-            if !all_in_j {
+            if r2 + 4.0 * lift >= reject {
                 continue;
             }
             let img = self.transform_point(ni, mask, xj);
