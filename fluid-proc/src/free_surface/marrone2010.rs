@@ -17,6 +17,7 @@ use crate::kernel::Kernel;
 use crate::linalg3::{Sym3, add_outer, dot, eigenvector, inverse, min_eigenvalue, mul, norm2};
 use crate::neighbours::lists::NeighbourLists;
 use crate::operators::density_moment::lattice_offsets;
+use crate::operators::lanes;
 use crate::particles::Particles;
 
 /// Thresholds and scan size.
@@ -106,6 +107,11 @@ pub(crate) fn kernel_normal(
 ) -> Option<[f64; 3]> {
     let xi = parts.x[i];
     let mut g = [0.0; 3];
+    let mut cols = &nb.col[nb.row(i)];
+    if k.is_wendland() {
+        // LANES pairs at a time (docs/isph.md §8.6).
+        (g, cols) = lanes::wendland_gradient_sum(k, cols, &parts.x, xi, |_| volume);
+    }
     let mut acc = |rel: [f64; 3]| {
         let r = norm2(rel).sqrt();
         if r > 0.0 {
@@ -115,7 +121,7 @@ pub(crate) fn kernel_normal(
             g[2] += f * rel[2];
         }
     };
-    for &j in &nb.col[nb.row(i)] {
+    for &j in cols {
         let xj = parts.x[j as usize];
         acc([xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]]);
     }

@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use super::OpContext;
-use super::lanes::{self, LANES};
+use super::lanes;
 use crate::linalg3::{Sym3, inverse, mul, norm2};
 use crate::neighbours::lists::NeighbourLists;
 use crate::particles::{ParticleKind, Particles};
@@ -44,21 +44,9 @@ pub(crate) fn pressure_gradient(
     let mut g = [0.0; 3];
     let mut cols = &nb.col[nb.row(i)];
     if k.is_wendland() {
-        // LANES pairs at a time (docs/isph.md §8.6); the self pair adds 0 (its rel is 0).
-        let mut g4 = [[0.0; LANES]; 3];
-        let tail = lanes::batched_len(cols.len());
-        for chunk in cols[..tail].chunks_exact(LANES) {
-            let pl = lanes::gather::<false>(chunk, &parts.x, xi, &parts.v, [0.0; 3]);
-            let (_, gf) = k.wendland_lanes(&pl.r2);
-            for l in 0..LANES {
-                let f = vol * (parts.p[chunk[l] as usize] - pi) * gf[l];
-                for d in 0..3 {
-                    g4[d][l] += f * pl.rel[d][l];
-                }
-            }
-        }
-        g = std::array::from_fn(|d| lanes::total(&g4[d]));
-        cols = &cols[tail..];
+        // LANES pairs at a time (docs/isph.md §8.6).
+        (g, cols) =
+            lanes::wendland_gradient_sum(k, cols, &parts.x, xi, |j| vol * (parts.p[j] - pi));
     }
     for &j in cols {
         let j = j as usize;

@@ -4,6 +4,8 @@
 //! neighbours' positions is irregular, which no auto-vectoriser handles, and the arithmetic
 //! after it is regular.
 
+use crate::kernel::Kernel;
+
 /// Pairs per batch (two SSE2 registers of f64).
 pub(crate) const LANES: usize = 4;
 
@@ -59,4 +61,32 @@ pub(crate) fn batched_len(n: usize) -> usize {
 #[inline(always)]
 pub(crate) fn total(a: &[f64; LANES]) -> f64 {
     (a[0] + a[1]) + (a[2] + a[3])
+}
+
+/// Σ_j c(j) W′(r_ij)/r_ij (x_i − x_j) over the whole batches of the neighbours `cols` of the
+/// particle at `xi` (Wendland kernel, [`Kernel::wendland_lanes`]), one partial sum per lane;
+/// returns the sum and the neighbours left to the caller's scalar loop (the last
+/// `cols.len() % LANES`). The self pair adds 0 (its x_i − x_j is 0).
+#[inline(always)]
+pub(crate) fn wendland_gradient_sum<'a>(
+    k: &Kernel,
+    cols: &'a [u32],
+    x: &[[f64; 3]],
+    xi: [f64; 3],
+    c: impl Fn(usize) -> f64,
+) -> ([f64; 3], &'a [u32]) {
+    let mut g = [[0.0; LANES]; 3];
+    let (whole, rest) = cols.split_at(batched_len(cols.len()));
+    for chunk in whole.chunks_exact(LANES) {
+        // Positions only: no velocities are gathered.
+        let p = gather::<false>(chunk, x, xi, &[], [0.0; 3]);
+        let (_, gf) = k.wendland_lanes(&p.r2);
+        for l in 0..LANES {
+            let f = c(chunk[l] as usize) * gf[l];
+            for d in 0..3 {
+                g[d][l] += f * p.rel[d][l];
+            }
+        }
+    }
+    (std::array::from_fn(|d| total(&g[d])), rest)
 }
