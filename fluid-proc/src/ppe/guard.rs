@@ -53,8 +53,10 @@ impl BlobGuard {
             // The root of i's blob, kept across the row: it changes only when this row links
             // it under a smaller root (one find per pair instead of two).
             let mut a = Self::find(parent, o, i as u32);
-            for &j in &nb.col[nb.row(i)] {
-                if (j as usize) <= i || dir[j as usize] {
+            // The pairs (i, j > i): a row is sorted, so they follow i's own entry.
+            let after_self = nb.self_slot[i] as usize + 1..nb.row(i).end;
+            for &j in &nb.col[after_self] {
+                if dir[j as usize] {
                     continue;
                 }
                 if j as usize >= end {
