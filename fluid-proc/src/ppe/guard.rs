@@ -163,7 +163,7 @@ mod tests {
     use super::*;
 
     /// Lists of a chain graph given as undirected edges (self included in every row, rows
-    /// increasing, as the neighbour search makes them).
+    /// increasing, `self_slot` set, as the neighbour search makes them).
     fn lists(n: usize, edges: &[(u32, u32)]) -> NeighbourLists {
         let mut rows: Vec<Vec<u32>> = (0..n as u32).map(|i| vec![i]).collect();
         for &(a, b) in edges {
@@ -172,8 +172,10 @@ mod tests {
         }
         let mut nb = NeighbourLists::default();
         nb.row_ptr.push(0);
-        for mut r in rows {
+        for (i, mut r) in rows.into_iter().enumerate() {
             r.sort_unstable();
+            let own = r.binary_search(&(i as u32)).unwrap();
+            nb.self_slot.push((nb.col.len() + own) as u32);
             nb.col.extend(r);
             nb.row_ptr.push(nb.col.len() as u32);
         }
