@@ -277,8 +277,8 @@ impl NeighbourLists {
                                 keep_run_within(&mut buf.col, cols, a, bnd, xi, re2);
                             });
                         }
-                        // Rows are increasing (cells in index order, runs contiguous; the candidates
-                        // were searched so), and i is within its own radius.
+                        // Rows are increasing (cells in index order, runs contiguous; the
+                        // candidates were searched so), and i is within its own radius.
                         if let Ok(k) = buf.col[start..].binary_search(&(i as u32)) {
                             self_local = k as u32;
                         }
@@ -290,11 +290,12 @@ impl NeighbourLists {
                             for k in start..buf.col.len() {
                                 let j = buf.col[k] as usize;
                                 let xj = x[j];
-                                // A resolved body is clamped to the walls it touches: they carry its
-                                // weight mechanically, not through a pressure, so the mirror
+                                // A resolved body is clamped to the walls it touches: they carry
+                                // its weight mechanically, not through a pressure, so the mirror
                                 // continuation of a solid particle's pressure has no hydrostatic
                                 // step (a fluid image has one, fluid-isph.md §4.3). With the step a
-                                // dry prism standing on the floor read the floor's support as force.
+                                // dry prism standing on the floor read the floor's support as
+                                // force.
                                 let weightless = parts.kind[j] != ParticleKind::Fluid;
                                 walls.for_each_image(xi, ni, xj, &near[j], |mask, rel, img| {
                                     buf.img.push(ImageEntry {

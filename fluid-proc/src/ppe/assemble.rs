@@ -94,8 +94,8 @@ impl PpeSystem {
                         let mut div = 0.0;
                         let (mut val_rest, mut cols_rest) = (&mut val[..], cols);
                         if k.is_wendland() {
-                            // LANES pairs at a time (docs/isph.md §8.6); the self pair needs no test:
-                            // its rel is 0, so its coefficient and divergence terms are 0.
+                            // LANES pairs at a time (docs/isph.md §8.6); the self pair needs no
+                            // test: its rel is 0, so its coefficient and divergence terms are 0.
                             let mut div4 = [0.0; LANES];
                             let tail = lanes::batched_len(cols.len());
                             let (head, rest) = val_rest.split_at_mut(tail);
@@ -147,13 +147,13 @@ impl PpeSystem {
                             }
                             image_source += c * rho0 * e.gshift;
                             // The image fluid is the hydrostatic continuation of the real one (its
-                            // pressure is p_j + ρ0 g·(x_j' − x_j)), so it falls with gravity like the
-                            // real fluid: only the flow part v* − Δt g is mirrored. Mirroring all of v*
-                            // would impose the wall's gravity load twice (once through the velocity
-                            // jump, once through the image pressure). The map is the mirror (normal
-                            // reversed) whatever the slip ratio: the divergence is about
-                            // impermeability only (fluid-isph.md §4.3 item 5; the slip ratio is a
-                            // viscous-term matter, item 6).
+                            // pressure is p_j + ρ0 g·(x_j' − x_j)), so it falls with gravity like
+                            // the real fluid: only the flow part v* − Δt g is mirrored. Mirroring
+                            // all of v* would impose the wall's gravity load twice (once through
+                            // the velocity jump, once through the image pressure). The map is the
+                            // mirror (normal reversed) whatever the slip ratio: the divergence is
+                            // about impermeability only (fluid-isph.md §4.3 item 5; the slip ratio
+                            // is a viscous-term matter, item 6).
                             let vf = [
                                 vstar[j][0] - inp.gdt[0],
                                 vstar[j][1] - inp.gdt[1],
@@ -174,12 +174,12 @@ impl PpeSystem {
                             *c = if dirichlet[j] { 0.0 } else { -*c };
                         }
                         val[self_local] = kii as MatVal;
-                        // The density-invariance term needs a complete kernel support: where λ_i is at
-                        // or below `relax_min_lambda` the summation density is truncated (thin sheets,
-                        // the front), and the term would read that as expansion.
-                        // Solid (resolved-body) particles never move, so their summation density
-                        // measures the body's shape (a deficit next to every dry face), not a
-                        // compression: they get no relaxation term.
+                        // The density-invariance term needs a complete kernel support: where λ_i is
+                        // at or below `relax_min_lambda` the summation density is truncated (thin
+                        // sheets, the front), and the term would read that as expansion. Solid
+                        // (resolved-body) particles never move, so their summation density measures
+                        // the body's shape (a deficit next to every dry face), not a compression:
+                        // they get no relaxation term.
                         let relax = if parts.lambda[i] > inp.relax_min_lambda
                             && parts.kind[i] == ParticleKind::Fluid
                         {
