@@ -701,6 +701,16 @@ impl Fluid {
         self.re
     }
 
+    /// The radial profile W(r_j), r_j = r_e · j/(n − 1), of the kernel with which point
+    /// reactions are spread (paper eq. (24), `reactions.rs`), for the coupling's estimate of
+    /// their disturbance (protocol `ReactionKernel`).
+    pub fn reaction_kernel_profile(&self, n: usize) -> Vec<f64> {
+        let last = n.max(2) - 1;
+        (0..=last)
+            .map(|j| self.kernel.w(self.re * j as f64 / last as f64))
+            .collect()
+    }
+
     /// The numerical parameters in use.
     pub fn params(&self) -> &IsphParams {
         &self.params

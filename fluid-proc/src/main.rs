@@ -13,6 +13,7 @@ use fluid_proc::{
     PointSample, ResolvedBody, WaterBlock,
 };
 use protocol::case::{Case, Component, ProbeKind};
+use protocol::control::ReactionKernel;
 use protocol::fault::FaultKind;
 use protocol::runtime::{
     CheckError, FluidSolver, Setup, SolverError, StepReport, Window, parse_options, run_fluid,
@@ -192,6 +193,14 @@ impl FluidSolver for IsphParticipant {
             ("particles".into(), self.fluid.n_fluid_particles() as u64),
             ("solid_particles".into(), solid as u64),
         ]
+    }
+
+    fn reaction_kernel(&self) -> Option<ReactionKernel> {
+        // 257 points: the linear interpolation of the table is then within 1e-4 of W.
+        Some(ReactionKernel {
+            radius_m: self.fluid.influence_radius_m(),
+            profile: self.fluid.reaction_kernel_profile(257),
+        })
     }
 
     fn sample(&mut self, points: &[SamplePoint], out: &mut Vec<Sample>) -> Result<(), SolverError> {

@@ -429,6 +429,21 @@ pub struct Coupling {
     /// Where each sub-member's reaction enters the fluid (see [`ReactionSpread`]).
     #[serde(default = "defaults::reaction_spread")]
     pub reaction_spread: ReactionSpread,
+    /// Which velocity the drag law uses (see [`SampledVelocity`]).
+    #[serde(default = "defaults::sampled_velocity")]
+    pub sampled_velocity: SampledVelocity,
+}
+
+/// Which velocity enters the drag law, paper eq. (19).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SampledVelocity {
+    /// The velocity sampled at the upstream point, as eq. (19) is written: it includes the
+    /// slowing of the flow by the member's own reaction (eq. 24).
+    Paper,
+    /// The sampled velocity with the member's own reactions' disturbance removed (a linearised
+    /// estimate; other members' wakes stay), docs/coupling.md.
+    Undisturbed,
 }
 
 /// Where a sub-member's reaction −f_D is applied to the fluid (paper eq. 24 spreads it with
@@ -462,6 +477,7 @@ impl Default for Coupling {
             buoyancy: true,
             reaction: true,
             reaction_spread: defaults::reaction_spread(),
+            sampled_velocity: defaults::sampled_velocity(),
         }
     }
 }
@@ -702,7 +718,7 @@ impl Case {
 
 /// Default values, each with its source (also listed in docs/case-format.md).
 pub mod defaults {
-    use super::{AxialDrag, ReactionSpread, Support, Upstream};
+    use super::{AxialDrag, ReactionSpread, SampledVelocity, Support, Upstream};
 
     /// Generous for the paper case (one 128 000-particle step takes about a second).
     pub fn step_timeout_s() -> f64 {
@@ -766,6 +782,12 @@ pub mod defaults {
     /// (docs/paper-reproduction.md, "5.1 at the paper's resolution").
     pub fn reaction_spread() -> ReactionSpread {
         ReactionSpread::Section
+    }
+    /// `paper`: eq. (19) as written. The `undisturbed` estimate (docs/coupling.md) measures
+    /// better but not yet within the acceptance of issue #16 (3 % in the towed-member test),
+    /// which the issue sets for making it the default.
+    pub fn sampled_velocity() -> SampledVelocity {
+        SampledVelocity::Paper
     }
     /// Paper eq. (20).
     pub fn lambda_surface() -> f64 {

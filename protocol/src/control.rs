@@ -97,6 +97,27 @@ pub struct Ready {
     pub counts: Vec<(String, u64)>,
 }
 
+/// How a fluid spreads the point reactions it receives (paper eq. (24)): the radial profile of
+/// its kernel. Sent by a fluid once, right before [`Ready`] (protocol minor 1), so that the
+/// coupling can estimate the disturbance the reactions make at the sampling points
+/// (`coupling.sampled_velocity = "undisturbed"`, docs/coupling.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReactionKernel {
+    /// Support radius r_e, m.
+    pub radius_m: f64,
+    /// W(r) at r_j = r_e · j/(n − 1), j = 0..n, at any positive scale (normalised by the
+    /// receiver); at least 8 values.
+    pub profile: Vec<f64>,
+}
+
+/// What a fluid does with the reactions: spreads them with a kernel, or (a prescribed flow
+/// that is not changed by them) applies none.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReactionSpreading {
+    /// The kernel, or `None` if the reactions do not act on the sampled flow.
+    pub kernel: Option<ReactionKernel>,
+}
+
 /// Something that happened inside a solver during a window (for `summary.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolverEvent {
@@ -151,6 +172,9 @@ pub enum Up {
     Done(Done),
     /// Failure; the participant exits.
     Failure(Failure),
+    /// A fluid's reaction kernel, sent before [`Ready`] (protocol minor 1; appended last so
+    /// that the variants of minor 0 keep their encoding).
+    ReactionSpreading(ReactionSpreading),
 }
 
 /// The shutdown reason of a run that reached its end time.
@@ -242,6 +266,13 @@ mod tests {
                 kind: "numerical".into(),
                 message: "NaN".into(),
             }),
+            Up::ReactionSpreading(ReactionSpreading {
+                kernel: Some(ReactionKernel {
+                    radius_m: 0.024,
+                    profile: vec![1.0, 0.5, 0.0],
+                }),
+            }),
+            Up::ReactionSpreading(ReactionSpreading { kernel: None }),
         ];
         for m in msgs {
             let bytes = encode(&m).unwrap();

@@ -30,8 +30,12 @@ pub use control::Role;
 
 /// Major protocol version: part of every type name (`/v1`) and checked in every control message.
 pub const PROTOCOL_MAJOR: u32 = 1;
-/// Minor protocol version: additions that older peers may ignore.
-pub const PROTOCOL_MINOR: u32 = 0;
+/// Minor protocol version: additions within a major version.
+/// - 0: the first version.
+/// - 1: a fluid sends [`control::Up::ReactionSpreading`] before its `Ready`; a coordinator
+///   reads it from fluids that said minor ≥ 1 in their hello (a fluid of minor 0 does not
+///   declare its kernel, so the undisturbed-velocity estimate is refused with it).
+pub const PROTOCOL_MINOR: u32 = 1;
 
 /// Errors of the transport and the protocol.
 #[derive(Debug, Clone, PartialEq)]

@@ -96,8 +96,8 @@ impl SubMemberForce {
 }
 
 /// Inputs of [`sub_member_force`] that do not change within a window.
-#[derive(Debug, Clone, Copy)]
-pub struct ForceParams<'a> {
+#[derive(Debug, Clone)]
+pub struct ForceParams {
     /// Water density, kg/m³.
     pub density: f64,
     /// Gravity vector, m/s².
@@ -107,7 +107,7 @@ pub struct ForceParams<'a> {
     /// λ thresholds of eq. (20).
     pub lambda_inner: f64,
     /// C_D(α).
-    pub cd: &'a DragCoefficient,
+    pub cd: DragCoefficient,
     /// Include buoyancy.
     pub buoyancy: bool,
 }
@@ -117,7 +117,7 @@ pub struct ForceParams<'a> {
 /// velocity `v_rel`; `axial` switches the axial term on.
 #[allow(clippy::too_many_arguments)]
 pub fn sub_member_force(
-    p: &ForceParams<'_>,
+    p: &ForceParams,
     v_rel: &V3,
     lambda: f64,
     t: &V3,
@@ -159,13 +159,13 @@ mod tests {
     use proptest::prelude::*;
 
     /// Water, gravity and the paper's λ thresholds (eq. 20).
-    fn params(cd: &DragCoefficient, buoyancy: bool) -> ForceParams<'_> {
+    fn params(cd: &DragCoefficient, buoyancy: bool) -> ForceParams {
         ForceParams {
             density: 1000.0,
             gravity: V3::new(0.0, 0.0, -9.8),
             lambda_surface: 0.5,
             lambda_inner: 0.9,
-            cd,
+            cd: cd.clone(),
             buoyancy,
         }
     }

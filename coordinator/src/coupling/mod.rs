@@ -9,17 +9,20 @@
 pub mod drag_coefficient;
 pub mod hydrodynamics;
 mod reaction_points;
+pub mod self_induced;
 pub mod sub_members;
 
 use std::collections::HashMap;
 
-use protocol::case::{AxialDrag, Case, ReactionSpread, Upstream};
+use protocol::case::{AxialDrag, Case, ReactionSpread, SampledVelocity, Tank, Upstream};
+use protocol::control::ReactionSpreading;
 use protocol::wire::{
     ElementSegment, PointLoad, PointReaction, SEGMENT_MEMBER_FRACTURED, Sample, SamplePoint,
 };
 
 use drag_coefficient::DragCoefficient;
 use hydrodynamics::{ForceParams, V3, split_normal_axial, sub_member_force};
+use self_induced::{SelfInduction, SpreadKernel, WetSub};
 use sub_members::{SegmentError, SubMember, split_element, upstream_point};
 
 /// Per-member sums of one window (one row of `forces.csv`).
@@ -29,8 +32,11 @@ pub struct MemberTotals {
     pub drag: V3,
     /// Buoyancy, N.
     pub buoyancy: V3,
-    /// Sum of the sampled fluid velocities of the wet sub-members, m/s.
+    /// Sum of the fluid velocities the drag law used at the wet sub-members (the sampled ones,
+    /// or their undisturbed estimates, `coupling.sampled_velocity`), m/s.
     pub velocity_sum: V3,
+    /// Sum of the sampled fluid velocities of the wet sub-members, m/s.
+    pub sampled_velocity_sum: V3,
     /// Number of wet sub-members.
     pub wet: u32,
     /// Number of sub-members.
@@ -40,12 +46,21 @@ pub struct MemberTotals {
 }
 
 impl MemberTotals {
-    /// Mean sampled fluid velocity over the wet sub-members (zero if none is wet).
+    /// Mean fluid velocity the drag law used over the wet sub-members (zero if none is wet).
     pub fn mean_velocity(&self) -> V3 {
+        self.mean_of(&self.velocity_sum)
+    }
+
+    /// Mean sampled fluid velocity over the wet sub-members (zero if none is wet).
+    pub fn mean_sampled_velocity(&self) -> V3 {
+        self.mean_of(&self.sampled_velocity_sum)
+    }
+
+    fn mean_of(&self, sum: &V3) -> V3 {
         if self.wet == 0 {
             V3::zeros()
         } else {
-            self.velocity_sum / f64::from(self.wet)
+            sum / f64::from(self.wet)
         }
     }
 }
@@ -69,6 +84,11 @@ pub enum CouplingError {
         /// Why.
         reason: String,
     },
+    /// The undisturbed-velocity estimate did not converge for a member.
+    Estimate {
+        /// Member index.
+        member: usize,
+    },
 }
 
 impl std::fmt::Display for CouplingError {
@@ -86,6 +106,13 @@ impl std::fmt::Display for CouplingError {
                 "sent sample {index} (point ({:.4}, {:.4}, {:.4}) m) with {reason}",
                 position[0], position[1], position[2]
             ),
+            CouplingError::Estimate { member } => write!(
+                f,
+                "sent velocities at member {member} that the undisturbed-velocity estimate \
+                 cannot correct: the member's own reaction would slow the flow by more than \
+                 it brings (the linear estimate of docs/coupling.md does not converge); set \
+                 coupling.sampled_velocity = \"paper\" to use the sampled velocity as it is"
+            ),
         }
     }
 }
@@ -99,20 +126,21 @@ struct MemberHydro {
 
 /// The coupling model of one run.
 pub struct CouplingModel {
-    density: f64,
-    gravity: V3,
-    cd: DragCoefficient,
+    /// Density, gravity, C_D, λ thresholds and buoyancy switch of eqs. (18)–(21).
+    force: ForceParams,
     sub_length: f64,
     upstream: Upstream,
     upstream_direction: V3,
     upstream_distance_widths: f64,
     relative_velocity: bool,
     axial_drag: AxialDrag,
-    lambda_surface: f64,
-    lambda_inner: f64,
-    buoyancy: bool,
     reaction: bool,
     reaction_spread: ReactionSpread,
+    sampled_velocity: SampledVelocity,
+    tank: Tank,
+    /// The undisturbed-velocity estimate, once the fluid's kernel is known
+    /// ([`CouplingModel::use_reaction_spreading`]).
+    self_induced: Option<SelfInduction>,
     /// The fluid's particle diameter d, m (the spacing of section reaction points).
     particle_diameter: f64,
     members: Vec<MemberHydro>,
@@ -121,6 +149,33 @@ pub struct CouplingModel {
     /// `upstream = "local_flow"`), keyed by (element id, sub-member index).
     flow_memory: HashMap<(u64, u32), V3>,
     next_memory: HashMap<(u64, u32), V3>,
+    /// Work arrays of [`CouplingModel::evaluate`].
+    scratch: Scratch,
+}
+
+/// One wet sub-member of the window being evaluated.
+#[derive(Debug, Clone, Copy)]
+struct Wet {
+    /// Index into the plan's sub-members (and samples).
+    sub: usize,
+    /// Sampled fluid velocity, m/s.
+    sampled: V3,
+    /// λ_min at its sampling point.
+    lambda: f64,
+    /// Relative velocity the drag law uses (sampled, then corrected), m/s.
+    v_rel: V3,
+}
+
+#[derive(Debug, Default)]
+struct Scratch {
+    wet: Vec<Wet>,
+    /// Per member: whether some of its sub-members are not fully wet (eq. 20), i.e. it
+    /// pierces the free surface.
+    at_surface: Vec<bool>,
+    /// (member, index into `wet`), sorted by member.
+    order: Vec<(usize, usize)>,
+    member_wet: Vec<WetSub>,
+    corrected: Vec<V3>,
 }
 
 impl CouplingModel {
@@ -134,24 +189,29 @@ impl CouplingModel {
             c.upstream_direction[2],
         );
         CouplingModel {
-            density: case.physics.water_density_kg_m3,
-            gravity: V3::new(g[0], g[1], g[2]),
-            cd: c
-                .drag_coefficient
-                .as_ref()
-                .map(DragCoefficient::from_table)
-                .unwrap_or_else(DragCoefficient::default_square),
+            force: ForceParams {
+                density: case.physics.water_density_kg_m3,
+                gravity: V3::new(g[0], g[1], g[2]),
+                lambda_surface: c.lambda_surface,
+                lambda_inner: c.lambda_inner,
+                cd: c
+                    .drag_coefficient
+                    .as_ref()
+                    .map(DragCoefficient::from_table)
+                    .unwrap_or_else(DragCoefficient::default_square),
+                buoyancy: c.buoyancy,
+            },
             sub_length: c.sub_member_length_m.unwrap_or(particle_diameter_m),
             upstream: c.upstream,
             upstream_direction: dir.normalize(),
             upstream_distance_widths: c.upstream_distance_widths,
             relative_velocity: c.relative_velocity,
             axial_drag: c.axial_drag,
-            lambda_surface: c.lambda_surface,
-            lambda_inner: c.lambda_inner,
-            buoyancy: c.buoyancy,
             reaction: c.reaction,
             reaction_spread: c.reaction_spread,
+            sampled_velocity: c.sampled_velocity,
+            tank: case.tank.clone(),
+            self_induced: None,
             particle_diameter: particle_diameter_m,
             members: case
                 .members
@@ -164,12 +224,57 @@ impl CouplingModel {
             subs: Vec::new(),
             flow_memory: HashMap::new(),
             next_memory: HashMap::new(),
+            scratch: Scratch::default(),
         }
+    }
+
+    /// Takes the fluid's declaration of how it spreads reactions (protocol minor 1; `None` from
+    /// a fluid of minor 0) and, for `coupling.sampled_velocity = "undisturbed"` with reactions
+    /// on, sets up the undisturbed-velocity estimate with its kernel. A fluid that spreads no
+    /// reaction through a kernel (a prescribed flow) needs no estimate. Errors name what is
+    /// missing or wrong in the fluid's declaration.
+    pub fn use_reaction_spreading(
+        &mut self,
+        spreading: Option<&ReactionSpreading>,
+    ) -> Result<(), String> {
+        self.self_induced = None;
+        if !(self.reaction && self.sampled_velocity == SampledVelocity::Undisturbed) {
+            return Ok(());
+        }
+        let Some(spreading) = spreading else {
+            return Err(
+                "does not declare how it spreads the member reactions (protocol minor \
+                        0), which coupling.sampled_velocity = \"undisturbed\" needs; set \
+                        coupling.sampled_velocity = \"paper\" or update the solver"
+                    .into(),
+            );
+        };
+        let Some(kernel) = &spreading.kernel else {
+            return Ok(());
+        };
+        let kernel = SpreadKernel::from_profile(kernel.radius_m, &kernel.profile)
+            .map_err(|e| format!("declared an unusable reaction kernel: {e}"))?;
+        let mut closed = [true; 6];
+        closed[5] = !self.tank.open_top;
+        self.self_induced = Some(SelfInduction::new(
+            kernel,
+            self.force.density,
+            self.tank.min_m,
+            self.tank.max_m,
+            closed,
+            self.force.gravity,
+        ));
+        Ok(())
+    }
+
+    /// Whether the drag law uses undisturbed-velocity estimates this run.
+    pub fn corrects_sampled_velocity(&self) -> bool {
+        self.self_induced.is_some()
     }
 
     /// Where C_D came from (for the summary).
     pub fn drag_coefficient_source(&self) -> &str {
-        &self.cd.source
+        &self.force.cd.source
     }
 
     /// Number of sub-members of the last plan.
@@ -243,6 +348,8 @@ impl CouplingModel {
     /// `reaction_points.rs`, with the sampling point as the fallback
     /// where the fluid finds no particle around the centroid; buoyancy has no reaction because
     /// the unresolved fluid does not see the member's volume) and adds the per-member totals.
+    /// With `coupling.sampled_velocity = "undisturbed"` the drag law uses the sampled velocity
+    /// less the member's own disturbance (`self_induced.rs`); the reactions stay −drag.
     pub fn evaluate(
         &mut self,
         samples: &[Sample],
@@ -253,14 +360,58 @@ impl CouplingModel {
         loads.clear();
         reactions.clear();
         self.next_memory.clear();
-        let params = ForceParams {
-            density: self.density,
-            gravity: self.gravity,
-            lambda_surface: self.lambda_surface,
-            lambda_inner: self.lambda_inner,
-            cd: &self.cd,
-            buoyancy: self.buoyancy,
-        };
+        self.find_wet(samples, totals)?;
+        self.correct_wet()?;
+        let params = &self.force;
+        for w in &self.scratch.wet {
+            let sub = &self.subs[w.sub];
+            let f = force_at(params, sub, &w.v_rel, w.lambda);
+            let total = &mut totals[sub.member_index];
+            total.drag += f.drag();
+            total.buoyancy += f.buoyancy;
+            // The fluid velocity behind v_rel: v_rel = v − v_member when relative.
+            let used = if self.relative_velocity {
+                w.v_rel + sub.velocity
+            } else {
+                w.v_rel
+            };
+            total.velocity_sum += used;
+            total.sampled_velocity_sum += w.sampled;
+            total.wet += 1;
+            total.wet_length += f.wet_length;
+            let force = f.total();
+            loads.push(PointLoad {
+                element_id: sub.element_id,
+                xi: sub.xi,
+                force_n: [force.x, force.y, force.z],
+            });
+            let drag = f.drag();
+            if self.reaction && drag.norm() > 0.0 {
+                reaction_points::push_reaction_points(
+                    self.reaction_spread,
+                    sub,
+                    drag,
+                    self.particle_diameter,
+                    reactions,
+                );
+            }
+        }
+        std::mem::swap(&mut self.flow_memory, &mut self.next_memory);
+        Ok(())
+    }
+
+    /// Checks the samples, remembers the local flow (`upstream = "local_flow"`), counts the
+    /// sub-members and lists the wet ones (eq. 20) with their sampled relative velocities.
+    fn find_wet(
+        &mut self,
+        samples: &[Sample],
+        totals: &mut [MemberTotals],
+    ) -> Result<(), CouplingError> {
+        let params = &self.force;
+        let s = &mut self.scratch;
+        s.wet.clear();
+        s.at_surface.clear();
+        s.at_surface.resize(self.members.len(), false);
         for (i, sub) in self.subs.iter().enumerate() {
             totals[sub.member_index].subs += 1;
             let sample = &samples[i];
@@ -291,50 +442,96 @@ impl CouplingModel {
                     split_normal_axial(&v_rel, &sub.axis).0,
                 );
             }
-            if sample.lambda_min <= self.lambda_surface {
+            if sample.lambda_min <= params.lambda_inner {
+                s.at_surface[sub.member_index] = true;
+            }
+            if sample.lambda_min <= params.lambda_surface {
                 // dry by eq. (20): no drag or buoyancy to evaluate
                 continue;
             }
-            let f = sub_member_force(
-                &params,
-                &v_rel,
-                sample.lambda_min,
-                &sub.axis,
-                &sub.e_x,
-                &sub.e_y,
-                sub.widths,
-                sub.length,
-                sub.axial,
-            );
-            if f.wet_length <= 0.0 {
+            if force_at(params, sub, &v_rel, sample.lambda_min).wet_length <= 0.0 {
                 continue;
             }
-            let total = &mut totals[sub.member_index];
-            total.drag += f.drag();
-            total.buoyancy += f.buoyancy;
-            total.velocity_sum += v;
-            total.wet += 1;
-            total.wet_length += f.wet_length;
-            let force = f.total();
-            loads.push(PointLoad {
-                element_id: sub.element_id,
-                xi: sub.xi,
-                force_n: [force.x, force.y, force.z],
+            s.wet.push(Wet {
+                sub: i,
+                sampled: v,
+                lambda: sample.lambda_min,
+                v_rel,
             });
-            let drag = f.drag();
-            if self.reaction && drag.norm() > 0.0 {
-                reaction_points::push_reaction_points(
-                    self.reaction_spread,
-                    sub,
-                    drag,
-                    self.particle_diameter,
-                    reactions,
-                );
-            }
         }
-        std::mem::swap(&mut self.flow_memory, &mut self.next_memory);
         Ok(())
     }
+
+    /// Replaces the sampled relative velocities of the wet sub-members by their undisturbed
+    /// estimates, member by member (`self_induced.rs`); nothing without an estimate.
+    fn correct_wet(&mut self) -> Result<(), CouplingError> {
+        let params = &self.force;
+        let Some(estimate) = self.self_induced.as_mut() else {
+            return Ok(());
+        };
+        let s = &mut self.scratch;
+        s.order.clear();
+        s.order.extend(
+            s.wet
+                .iter()
+                .enumerate()
+                .map(|(j, w)| (self.subs[w.sub].member_index, j)),
+        );
+        s.order.sort_unstable();
+        for group in s.order.chunk_by(|a, b| a.0 == b.0) {
+            s.member_wet.clear();
+            for &(_, j) in group {
+                let w = &s.wet[j];
+                let sub = &self.subs[w.sub];
+                let rise = 0.5 * sub.length * estimate.verticality(&sub.axis);
+                let wet_rise = force_at(params, sub, &w.v_rel, w.lambda).wet_length
+                    * estimate.verticality(&sub.axis);
+                s.member_wet.push(WetSub {
+                    member: sub.member_index,
+                    v_rel: w.v_rel,
+                    sample: sub.upstream,
+                    centroid: sub.centroid,
+                    reaction_points: reaction_points::reaction_points(
+                        self.reaction_spread,
+                        sub,
+                        self.particle_diameter,
+                    )
+                    .collect(),
+                    wet_top_up: estimate.up_of(&sub.centroid) - rise + wet_rise,
+                });
+            }
+            let member = s.member_wet[0].member;
+            let subs = &self.subs;
+            let wet = &s.wet;
+            estimate
+                .correct_member(
+                    &s.member_wet,
+                    s.at_surface[member],
+                    |k, v| {
+                        let w = &wet[group[k].1];
+                        force_at(params, &subs[w.sub], v, w.lambda).drag()
+                    },
+                    &mut s.corrected,
+                )
+                .map_err(|e| CouplingError::Estimate { member: e.member })?;
+            for (&(_, j), v) in group.iter().zip(&s.corrected) {
+                s.wet[j].v_rel = *v;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The forces of eqs. (18)–(21) on one sub-member at the relative velocity `v_rel`.
+fn force_at(
+    params: &ForceParams,
+    sub: &SubMember,
+    v_rel: &V3,
+    lambda: f64,
+) -> hydrodynamics::SubMemberForce {
+    sub_member_force(
+        params, v_rel, lambda, &sub.axis, &sub.e_x, &sub.e_y, sub.widths, sub.length, sub.axial,
+    )
 }
 
 #[cfg(test)]

@@ -22,9 +22,30 @@ fn tiles(w: f64, spacing: f64) -> usize {
     ((w / spacing) * (1.0 - 1e-9)).ceil().max(1.0) as usize
 }
 
-/// Appends the reaction points of one sub-member whose drag is `drag`: one point with −drag at
-/// the centroid (`Centroid`, or a section no wider than `spacing`), or n_x × n_y points at the
-/// centres of equal tiles of the section (widths along e_x, e_y), each with −drag/(n_x n_y).
+/// The points at which one sub-member's reaction enters the fluid, each taking an equal share:
+/// the centroid (`Centroid`, or a section no wider than `spacing`), or the centres of n_x × n_y
+/// equal tiles of the section (widths along e_x, e_y).
+pub(super) fn reaction_points(
+    spread: ReactionSpread,
+    sub: &SubMember,
+    spacing: f64,
+) -> impl Iterator<Item = V3> + '_ {
+    let (nx, ny) = match spread {
+        ReactionSpread::Centroid => (1, 1),
+        ReactionSpread::Section => (tiles(sub.widths[0], spacing), tiles(sub.widths[1], spacing)),
+    };
+    (0..nx).flat_map(move |a| {
+        let sx = ((a as f64 + 0.5) / nx as f64 - 0.5) * sub.widths[0];
+        (0..ny).map(move |b| {
+            let sy = ((b as f64 + 0.5) / ny as f64 - 0.5) * sub.widths[1];
+            // One tile: sx = sy = 0 exactly, so the point is the centroid itself.
+            sub.centroid + sub.e_x * sx + sub.e_y * sy
+        })
+    })
+}
+
+/// Appends the reaction points of one sub-member whose drag is `drag`, each with
+/// −drag/(number of points) ([`reaction_points`]).
 /// Each point's fallback (where the fluid spreads it if no particle is near the point) is the
 /// sub-member's sampling point, which is wet whenever there is a drag (λ > λ_surface there,
 /// eq. 20), so every share reaches the fluid and the applied reactions sum to −drag up to
@@ -37,24 +58,18 @@ pub(super) fn push_reaction_points(
     spacing: f64,
     out: &mut Vec<PointReaction>,
 ) {
-    let (nx, ny) = match spread {
-        ReactionSpread::Centroid => (1, 1),
-        ReactionSpread::Section => (tiles(sub.widths[0], spacing), tiles(sub.widths[1], spacing)),
-    };
-    let f = -drag / (nx * ny) as f64;
-    for a in 0..nx {
-        let sx = ((a as f64 + 0.5) / nx as f64 - 0.5) * sub.widths[0];
-        for b in 0..ny {
-            let sy = ((b as f64 + 0.5) / ny as f64 - 0.5) * sub.widths[1];
-            // One tile: sx = sy = 0 exactly, so the point is the centroid itself.
-            let off = sub.e_x * sx + sub.e_y * sy;
-            let (c, u) = (sub.centroid + off, sub.upstream);
-            out.push(PointReaction {
-                centroid_m: [c.x, c.y, c.z],
-                force_n: [f.x, f.y, f.z],
-                fallback_m: [u.x, u.y, u.z],
-            });
-        }
+    let start = out.len();
+    let u = sub.upstream;
+    out.extend(
+        reaction_points(spread, sub, spacing).map(|c| PointReaction {
+            centroid_m: [c.x, c.y, c.z],
+            force_n: [0.0; 3],
+            fallback_m: [u.x, u.y, u.z],
+        }),
+    );
+    let f = -drag / (out.len() - start) as f64;
+    for p in &mut out[start..] {
+        p.force_n = [f.x, f.y, f.z];
     }
 }
 

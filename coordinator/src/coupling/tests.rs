@@ -58,6 +58,22 @@ fn seg(
     }
 }
 
+/// What fluid-proc declares with its default kernel at d = 0.01 m: Wendland C2, r_e = 2.4 d.
+fn wendland_spreading() -> ReactionSpreading {
+    let n = 257;
+    ReactionSpreading {
+        kernel: Some(protocol::control::ReactionKernel {
+            radius_m: 0.024,
+            profile: (0..n)
+                .map(|j| {
+                    let q = 2.0 * j as f64 / (n - 1) as f64;
+                    (1.0 - 0.5 * q).powi(4) * (1.0 + 2.0 * q)
+                })
+                .collect(),
+        }),
+    }
+}
+
 fn sum_reactions(r: &[PointReaction]) -> V3 {
     r.iter().fold(V3::zeros(), |a, p| {
         a + V3::new(p.force_n[0], p.force_n[1], p.force_n[2])
@@ -79,9 +95,17 @@ proptest! {
         ends in prop::collection::vec((prop::array::uniform3(0.0f64..1.0), prop::array::uniform3(0.0f64..1.0)), 1..6),
         flow in prop::collection::vec((prop::array::uniform3(-3.0f64..3.0), 0.0f64..1.2), 1..400),
         axial in any::<bool>(),
+        undisturbed in any::<bool>(),
     ) {
-        let c = case(if axial { "[coupling]\naxial_drag = \"always\"" } else { "" });
+        let mode = if undisturbed { "undisturbed" } else { "paper" };
+        let axial = if axial { "always" } else { "never" };
+        let c = case(&format!(
+            "[coupling]\naxial_drag = \"{axial}\"\nsampled_velocity = \"{mode}\""
+        ));
         let mut model = CouplingModel::new(&c, 0.01);
+        model
+            .use_reaction_spreading(undisturbed.then(wendland_spreading).as_ref())
+            .unwrap();
         let segments: Vec<ElementSegment> = ends
             .iter()
             .enumerate()
@@ -110,12 +134,9 @@ proptest! {
     }
 }
 
-/// The analytic case in-process: U = 1 m/s, depth 0.2 m, a vertical 0.05 m square,
-/// 0.3 m tall, sharp surface. x-force ½ C_D(0) ρ U² D h and buoyancy ρ g D² h, to round-off.
-#[test]
-fn uniform_flow_fixed_member_matches_closed_form() {
-    let c = case("");
-    let mut model = CouplingModel::new(&c, 0.01);
+/// One window of the analytic case below: U = 1 m/s in x, a sharp surface at z = 0.2 m, a
+/// vertical 0.05 m square member of 0.3 m (30 sub-members); member 0's totals and Σ reactions.
+fn uniform_flow(model: &mut CouplingModel) -> (MemberTotals, V3) {
     let mut points = Vec::new();
     let s = seg(0, 0, [0.5, 0.5, 0.0], [0.5, 0.5, 0.3], [0.0; 3], 0);
     model.plan(&[s], &mut points).unwrap();
@@ -133,16 +154,25 @@ fn uniform_flow_fixed_member_matches_closed_form() {
     model
         .evaluate(&samples, &mut loads, &mut reactions, &mut totals)
         .unwrap();
+    (totals[0], sum_reactions(&reactions))
+}
+
+/// The analytic case in-process: U = 1 m/s, depth 0.2 m, a vertical 0.05 m square,
+/// 0.3 m tall, sharp surface. x-force ½ C_D(0) ρ U² D h and buoyancy ρ g D² h, to round-off.
+#[test]
+fn uniform_flow_fixed_member_matches_closed_form() {
+    let mut model = CouplingModel::new(&case(""), 0.01);
+    let (totals, _) = uniform_flow(&mut model);
     let (rho, d, h, g) = (1000.0, 0.05, 0.2, 9.8);
     let drag = 0.5 * 2.10 * rho * d * h;
     assert!(
-        (totals[0].drag.x - drag).abs() < 1e-12 * drag,
+        (totals.drag.x - drag).abs() < 1e-12 * drag,
         "{}",
-        totals[0].drag.x
+        totals.drag.x
     );
-    assert!((totals[0].buoyancy.z - rho * g * d * d * h).abs() < 1e-12);
-    assert_eq!(totals[0].wet, 20);
-    assert!((totals[0].mean_velocity().x - 1.0).abs() < 1e-15);
+    assert!((totals.buoyancy.z - rho * g * d * d * h).abs() < 1e-12);
+    assert_eq!(totals.wet, 20);
+    assert!((totals.mean_velocity().x - 1.0).abs() < 1e-15);
 }
 
 /// A member that moves with the flow feels no drag (relative velocity), unless the case asks
@@ -249,4 +279,77 @@ fn local_flow_upstream_follows_the_previous_window() {
     model.plan(&[s], &mut points).unwrap();
     assert!((points[0].position_m[0] - 0.5).abs() < 1e-12);
     assert!((points[0].position_m[1] - 0.45).abs() < 1e-12);
+}
+
+/// The uniform-flow case of `uniform_flow_fixed_member_matches_closed_form` with the
+/// undisturbed-velocity estimate: the sampled 1 m/s is what is left after the member's own
+/// reactions slowed the stream, so the drag law sees more than 1 m/s and the drag rises above
+/// the closed form of the sampled speed; the reactions stay exactly −drag. The size of the
+/// rise is pinned between bounds derived from the model (docs/coupling.md): above 1 % (the
+/// local term alone, ½ C_D D l · half the kernel chord, is several per cent per sub-member)
+/// and below 50 % (a line source of this strength an upstream distance of one width away
+/// disturbs by ½ C_D D/(2π D) ≈ 17 %, doubled by the floor image at most).
+#[test]
+fn undisturbed_estimate_raises_the_sampled_speed_and_keeps_reactions_exact() {
+    let run = |extra: &str, spreading: Option<ReactionSpreading>| {
+        let mut model = CouplingModel::new(&case(extra), 0.01);
+        model.use_reaction_spreading(spreading.as_ref()).unwrap();
+        let (totals, reactions) = uniform_flow(&mut model);
+        (model.corrects_sampled_velocity(), totals, reactions)
+    };
+    let closed_form = 0.5 * 2.10 * 1000.0 * 0.05 * 0.2;
+    const UNDISTURBED: &str = "[coupling]\nsampled_velocity = \"undisturbed\"";
+    let (on, t, r) = run(UNDISTURBED, Some(wendland_spreading()));
+    assert!(on);
+    let rise = t.drag.x / closed_form - 1.0;
+    assert!((0.01..0.5).contains(&rise), "drag rise {rise}");
+    assert!((r + t.drag).norm() <= 1e-12 * t.drag.norm());
+    assert!((t.mean_sampled_velocity().x - 1.0).abs() < 1e-15);
+    // The drag is quadratic in the speed the law used.
+    let u = t.mean_velocity().x;
+    assert!(
+        u > 1.0 && (u * u / (1.0 + rise) - 1.0).abs() < 0.02,
+        "u {u}"
+    );
+    // The paper's form (the default), a fluid whose flow the reactions do not change, and a
+    // run without reactions use the sample as it is.
+    for (extra, spreading) in [
+        ("", Some(wendland_spreading())),
+        (UNDISTURBED, Some(ReactionSpreading { kernel: None })),
+        (
+            "[coupling]\nreaction = false\nsampled_velocity = \"undisturbed\"",
+            None,
+        ),
+    ] {
+        let (on, t, _) = run(extra, spreading);
+        assert!(!on, "{extra}");
+        assert!(
+            (t.drag.x - closed_form).abs() < 1e-12 * closed_form,
+            "{extra}"
+        );
+    }
+}
+
+/// A fluid that does not declare its kernel cannot be corrected for: a clear error, unless the
+/// case asks for the paper's form; a kernel that cannot be one is refused with the reason.
+#[test]
+fn undisturbed_estimate_needs_the_fluid_kernel() {
+    let mut model = CouplingModel::new(
+        &case("[coupling]\nsampled_velocity = \"undisturbed\""),
+        0.01,
+    );
+    let err = model.use_reaction_spreading(None).unwrap_err();
+    assert!(err.contains("sampled_velocity = \"paper\""), "{err}");
+    // The default is the paper's form, which needs nothing from the fluid.
+    let mut paper = CouplingModel::new(&case(""), 0.01);
+    paper.use_reaction_spreading(None).unwrap();
+    let bad = ReactionSpreading {
+        kernel: Some(protocol::control::ReactionKernel {
+            radius_m: 0.024,
+            profile: vec![1.0, f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        }),
+    };
+    let err = model.use_reaction_spreading(Some(&bad)).unwrap_err();
+    assert!(err.contains("unusable reaction kernel"), "{err}");
+    assert!(Case::parse(&format!("{CASE}\n[coupling]\nsampled_velocity = \"half\"")).is_err());
 }

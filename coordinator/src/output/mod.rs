@@ -108,7 +108,16 @@ impl Outputs {
             std::fs::create_dir_all(&p).map_err(|e| io_error(&p, e))?;
         }
         let mut force_header: Vec<String> = FORCE_COLUMNS.iter().map(|s| s.to_string()).collect();
-        force_header.extend(["wet_length_m".to_string(), "wet_sub_members".to_string()]);
+        force_header.extend(
+            [
+                "wet_length_m",
+                "wet_sub_members",
+                "sampled_vx_m_s",
+                "sampled_vy_m_s",
+                "sampled_vz_m_s",
+            ]
+            .map(String::from),
+        );
         let open = |name: &str, header: &[String]| {
             let p = dir.join(name);
             CsvFile::create(&p, header).map_err(|e| io_error(&p, e))
@@ -196,6 +205,7 @@ impl Outputs {
         for (i, t) in totals.iter().enumerate() {
             let f = t.drag + t.buoyancy;
             let v = t.mean_velocity();
+            let vs = t.mean_sampled_velocity();
             let cells = [
                 Cell::Num(time_s),
                 Cell::Text(&self.member_names[i]),
@@ -213,6 +223,9 @@ impl Outputs {
                 Cell::Num(v.z),
                 Cell::Num(t.wet_length),
                 Cell::Num(f64::from(t.wet)),
+                Cell::Num(vs.x),
+                Cell::Num(vs.y),
+                Cell::Num(vs.z),
             ];
             self.forces
                 .row(&cells)

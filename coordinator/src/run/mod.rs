@@ -315,6 +315,7 @@ fn handshake(
     let case = &loaded.case;
     let timeout = Duration::from_secs_f64(case.run.handshake_timeout_s);
     let roles: Vec<Role> = fleet.peers_mut().iter().map(|p| p.role).collect();
+    let mut minors = Vec::new();
     for role in &roles {
         let hello = fleet.wait("its hello", &[*role], timeout, |f| {
             Ok(f.take(*role, |m| match m {
@@ -335,6 +336,7 @@ fn handshake(
             });
         }
         peer.reported = format!("{} {}", hello.solver, hello.version);
+        minors.push((*role, hello.protocol_minor));
     }
     let n_steps = case.n_steps();
     let snapshot_every = case
@@ -356,6 +358,19 @@ fn handshake(
     }
     let mut names = Vec::new();
     let mut initial = Vec::new();
+    let mut reaction_spreading = None;
+    for &(role, minor) in &minors {
+        if role == Role::Fluid && minor >= 1 {
+            // Protocol minor 1: the fluid declares its reaction kernel before it is ready.
+            let spreading = fleet.wait("its reaction kernel", &[role], timeout, |f| {
+                Ok(f.take(role, |m| match m {
+                    Up::ReactionSpreading(r) => Some(r.clone()),
+                    _ => None,
+                }))
+            })?;
+            reaction_spreading = Some(spreading);
+        }
+    }
     for role in &roles {
         let ready = fleet.wait("its ready message", &[*role], timeout, |f| {
             Ok(f.take(*role, |m| match m {
@@ -399,5 +414,6 @@ fn handshake(
         probe_names: names,
         initial_probes: initial,
         snapshot_every,
+        reaction_spreading,
     })
 }

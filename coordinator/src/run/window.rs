@@ -5,7 +5,7 @@ use std::time::{Duration, Instant};
 use protocol::Role;
 use protocol::channel::Inbox;
 use protocol::channel::Record;
-use protocol::control::{Done, Up};
+use protocol::control::{Done, ReactionSpreading, Up};
 use protocol::naming::RunId;
 use protocol::wire::StepHeader;
 
@@ -26,6 +26,9 @@ pub(super) struct Started {
     pub initial_probes: Vec<f64>,
     /// A snapshot every this many windows (0 = never).
     pub snapshot_every: u64,
+    /// How the fluid spreads the reactions (`None`: no fluid, or one of protocol minor 0
+    /// that does not say).
+    pub reaction_spreading: Option<ReactionSpreading>,
 }
 
 /// Receives the next sample of `inbox` if it is there, checking that it belongs to this run and
@@ -84,6 +87,15 @@ pub(super) fn step_all(
     let coupled = has_fluid && has_structure;
     let d = case.fluid.as_ref().map_or(1.0, |f| f.particle_diameter_m);
     let mut model = CouplingModel::new(case, d);
+    if coupled {
+        model
+            .use_reaction_spreading(started.reaction_spreading.as_ref())
+            .map_err(|reason| Stop {
+                who: fleet.label(Role::Fluid),
+                reason,
+                interrupted: false,
+            })?;
+    }
     *drag_source = model.drag_coefficient_source().to_string();
     let member_names: Vec<String> = case.members.iter().map(|m| m.name.clone()).collect();
     let mut out = Outputs::create(&options.out_dir, member_names, started.probe_names)

@@ -10,7 +10,7 @@ use std::time::Instant;
 use super::serve::{Exit, Incoming, Session, note_shutdown, run_participant};
 use super::{CheckError, Setup, SolverError, StepReport, Window};
 use crate::case::Case;
-use crate::control::{Done, Ready, Up};
+use crate::control::{Done, ReactionKernel, ReactionSpreading, Ready, Up};
 use crate::link::FluidLink;
 use crate::wire::{ParticleRecord, PointReaction, Sample, SamplePoint, StepHeader};
 
@@ -36,6 +36,11 @@ pub trait FluidSolver: Sized {
 
     /// Counts for the run summary, e.g. `("particles", n)`.
     fn counts(&self) -> Vec<(String, u64)>;
+
+    /// The kernel with which [`FluidSolver::advance`] spreads each point reaction (paper
+    /// eq. (24)), or `None` if the reactions do not change the flow that is sampled (a
+    /// prescribed flow). The coupling's undisturbed-velocity estimate is built from it.
+    fn reaction_kernel(&self) -> Option<ReactionKernel>;
 
     /// Velocity and λ_min at `points`, from the current state (t_n); `out` gets one per point.
     fn sample(&mut self, points: &[SamplePoint], out: &mut Vec<Sample>) -> Result<(), SolverError>;
@@ -82,6 +87,9 @@ fn serve<S: FluidSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
             .send(header(0), &records)
             .map_err(|e| conn.fail(None, &SolverError::protocol(e.to_string())))?;
     }
+    conn.send_up(&Up::ReactionSpreading(ReactionSpreading {
+        kernel: solver.reaction_kernel(),
+    }))?;
     conn.send_up(&Up::Ready(Ready {
         probe_names: solver.probe_names(),
         initial_probes: probes.clone(),

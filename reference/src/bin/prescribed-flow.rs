@@ -15,6 +15,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use protocol::case::{Case, ProbeKind};
+use protocol::control::ReactionKernel;
 use protocol::runtime::{
     CheckError, FluidSolver, Setup, SolverError, StepReport, Window, parse_options, run_fluid,
 };
@@ -188,6 +189,11 @@ impl FluidSolver for PrescribedFlow {
 
     fn counts(&self) -> Vec<(String, u64)> {
         Vec::new()
+    }
+
+    fn reaction_kernel(&self) -> Option<ReactionKernel> {
+        // The prescribed field is not changed by the reactions it sums: nothing to undo.
+        None
     }
 
     fn sample(&mut self, points: &[SamplePoint], out: &mut Vec<Sample>) -> Result<(), SolverError> {

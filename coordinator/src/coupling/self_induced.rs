@@ -1,0 +1,712 @@
+//! Undisturbed-velocity sampling (`coupling.sampled_velocity = "undisturbed"`): the velocity the
+//! fluid would have at a sub-member's sampling point without the reactions of the sub-member's
+//! own member (paper eq. (24) puts them into the fluid; the drag law eq. (19) wants the
+//! undisturbed approach velocity, as C_D is defined with it).
+//!
+//! Model (derivation, assumptions and limits in docs/coupling.md): the linearised, inviscid,
+//! quasi-steady response of a stream of speed U along ê to a body-force density f (the reactions
+//! spread by the fluid's kernel), ρU ∂u'/∂s = −∇p' + f with ∇·u' = 0. Integrating along the
+//! streamline from upstream gives the streamwise disturbance at x
+//!
+//! ```text
+//! ρ U u'(x)·ê = −p'(x) + ∫_{−∞}^{0} ê·f(x + sê) ds,      ∇²p' = ∇·f,
+//! ```
+//!
+//! (linearised Bernoulli plus the force met on the way; the far-field limit is Landau &
+//! Lifshitz's source of strength F/(ρU) that a dragging body looks like, Fluid Mechanics §21;
+//! the same linear actuator analysis as Martínez-Tossas & Meneveau 2019 and Meyer Forsting et
+//! al. 2019 for actuator lines). For a reaction R spread as R W(x − c), p'(x) = R·r̂ M(r)/(4πr²)
+//! with r = x − c and M(r) the kernel mass within r (Gauss's law). Free-slip tank walls are
+//! Neumann planes for p' (same-sign mirror images), the free surface at the member is a
+//! Dirichlet plane (p' = 0, opposite-sign images). Because the drag is quadratic in the
+//! velocity and the disturbance is linear in the drag over U, the correction is a fixed point,
+//! solved per member by iteration; the reactions sent to the fluid stay exactly −drag.
+
+use super::hydrodynamics::V3;
+
+/// Radial profile of the kernel with which the fluid spreads a point reaction (paper eq. (24):
+/// V_k W(c − x_k) / Σ_j V_j W(c − x_j), which for a filled support is the continuous kernel
+/// normalised to unit integral), tabulated on equal steps of r.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpreadKernel {
+    radius: f64,
+    step: f64,
+    /// W(r_j), normalised so that ∫ W dV = 1, 1/m³.
+    w: Vec<f64>,
+    /// M(r_j) = ∫_{|y| < r_j} W dV (0 at the centre, 1 at the radius).
+    mass: Vec<f64>,
+}
+
+/// Points of the Gauss–Legendre rule used for the line integrals of the kernel.
+const GAUSS_12: [(f64, f64); 6] = [
+    (0.125_233_408_511_468_9, 0.249_147_045_813_402_8),
+    (0.367_831_498_998_180_2, 0.233_492_536_538_354_8),
+    (0.587_317_954_286_617_4, 0.203_167_426_723_065_9),
+    (0.769_902_674_194_304_7, 0.160_078_328_543_346_2),
+    (0.904_117_256_370_474_9, 0.106_939_325_995_318_4),
+    (0.981_560_634_246_719_3, 0.047_175_336_386_511_8),
+];
+
+impl SpreadKernel {
+    /// From W at r_j = radius · j/(n − 1), j = 0..n (any positive scale; normalised here).
+    pub fn from_profile(radius: f64, profile: &[f64]) -> Result<SpreadKernel, String> {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(format!("kernel radius {radius} m is not a positive length"));
+        }
+        if profile.len() < 8 {
+            return Err(format!(
+                "kernel profile has {} values, at least 8 are needed",
+                profile.len()
+            ));
+        }
+        if profile.iter().any(|w| !(w.is_finite() && *w >= 0.0)) || profile[0] <= 0.0 {
+            return Err("kernel profile must be finite, non-negative and positive at r = 0".into());
+        }
+        let n = profile.len();
+        let step = radius / (n - 1) as f64;
+        // M(r) by the trapezoidal rule on 4π r² W(r).
+        let mut mass = vec![0.0; n];
+        for j in 1..n {
+            let (r0, r1) = ((j - 1) as f64 * step, j as f64 * step);
+            let f0 = 4.0 * std::f64::consts::PI * r0 * r0 * profile[j - 1];
+            let f1 = 4.0 * std::f64::consts::PI * r1 * r1 * profile[j];
+            mass[j] = mass[j - 1] + 0.5 * step * (f0 + f1);
+        }
+        let total = mass[n - 1];
+        Ok(SpreadKernel {
+            radius,
+            step,
+            w: profile.iter().map(|w| w / total).collect(),
+            mass: mass.iter().map(|m| m / total).collect(),
+        })
+    }
+
+    /// Wendland C2 of support `radius` (h = radius/2; fluid-proc's default kernel, docs/isph.md
+    /// §2.1), tabulated on 257 points.
+    pub fn wendland_c2(radius: f64) -> SpreadKernel {
+        let n = 257;
+        let profile: Vec<f64> = (0..n)
+            .map(|j| {
+                let q = 2.0 * j as f64 / (n - 1) as f64;
+                (1.0 - 0.5 * q).powi(4) * (1.0 + 2.0 * q)
+            })
+            .collect();
+        SpreadKernel::from_profile(radius, &profile).expect("a valid built-in profile")
+    }
+
+    /// Support radius, m.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    fn lookup(table: &[f64], step: f64, r: f64, beyond: f64) -> f64 {
+        let u = r / step;
+        let j = u.floor() as usize;
+        if j + 1 >= table.len() {
+            return beyond;
+        }
+        let a = u - j as f64;
+        table[j] * (1.0 - a) + table[j + 1] * a
+    }
+
+    /// W(r), 1/m³.
+    fn w(&self, r: f64) -> f64 {
+        Self::lookup(&self.w, self.step, r, 0.0)
+    }
+
+    /// M(r): the share of the kernel within distance r of its centre.
+    fn enclosed(&self, r: f64) -> f64 {
+        Self::lookup(&self.mass, self.step, r, 1.0)
+    }
+
+    /// ∫ W(√(b² + σ²)) dσ over σ ∈ (−∞, upper], 1/m².
+    fn ray(&self, b2: f64, upper: f64) -> f64 {
+        let r2 = self.radius * self.radius;
+        if b2 >= r2 {
+            return 0.0;
+        }
+        let a = (r2 - b2).sqrt();
+        let hi = upper.min(a);
+        if hi <= -a {
+            return 0.0;
+        }
+        let (mid, half) = (0.5 * (hi - a), 0.5 * (hi + a));
+        let mut s = 0.0;
+        for (x, wt) in GAUSS_12 {
+            for sg in [-1.0, 1.0] {
+                let sigma = mid + sg * half * x;
+                s += wt * self.w((b2 + sigma * sigma).sqrt());
+            }
+        }
+        s * half
+    }
+
+    /// The streamwise response vector g of a reaction at `c` seen at `x` for a stream along the
+    /// unit `e`: ρ U u'(x)·e = g·R (module docs). `direct` adds the force met along the
+    /// upstream ray (the real reaction; its mirror images have only the pressure part).
+    fn response(&self, x: &V3, c: &V3, e: &V3, direct: bool) -> V3 {
+        let rel = x - c;
+        let r2 = rel.norm_squared();
+        let r = r2.sqrt();
+        // −p'/R: −r̂ M(r)/(4π r²) = −rel M(r)/(4π r³), finite (→ 0) at r → 0.
+        let mut g = if r > 1e-12 * self.radius {
+            rel * (-self.enclosed(r) / (4.0 * std::f64::consts::PI * r2 * r))
+        } else {
+            V3::zeros()
+        };
+        if direct {
+            let s_par = rel.dot(e);
+            g += e * self.ray((r2 - s_par * s_par).max(0.0), s_par);
+        }
+        g
+    }
+}
+
+/// One mirror plane of the disturbance pressure, normal to a coordinate axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mirror {
+    /// Axis the plane is normal to (0, 1, 2).
+    pub axis: usize,
+    /// Position of the plane on that axis, m.
+    pub at: f64,
+    /// +1 for a free-slip wall (Neumann, ∂p'/∂n = 0), −1 for a free surface (Dirichlet, p' = 0).
+    pub sign: f64,
+}
+
+/// A composition of mirror reflections: x → (flip ? −x : x) + offset per axis, with the sign of
+/// the image (product of the planes' signs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Image {
+    flip: [bool; 3],
+    offset: [f64; 3],
+    sign: f64,
+}
+
+impl Image {
+    fn point(&self, p: &V3) -> V3 {
+        V3::from_fn(|k, _| if self.flip[k] { -p[k] } else { p[k] } + self.offset[k])
+    }
+
+    /// The mirror of a vector (forces are mirrored with the point).
+    fn vector(&self, v: &V3) -> V3 {
+        V3::from_fn(|k, _| if self.flip[k] { -v[k] } else { v[k] })
+    }
+}
+
+/// Chains of alternating reflections across the (up to two) planes of one axis, up to `order`
+/// reflections, as 1-D maps (flip, offset, sign); the identity first.
+fn axis_images(planes: &[Mirror], order: usize) -> Vec<(bool, f64, f64)> {
+    let mut out = vec![(false, 0.0, 1.0)];
+    for first in 0..planes.len() {
+        let (mut flip, mut offset, mut sign) = (false, 0.0, 1.0);
+        let mut next = first;
+        for _ in 0..order {
+            let m = planes[next];
+            // x → 2a − x applied after (flip, offset): −(±x + o) + 2a.
+            flip = !flip;
+            offset = 2.0 * m.at - offset;
+            sign *= m.sign;
+            out.push((flip, offset, sign));
+            if planes.len() < 2 {
+                break;
+            }
+            next = 1 - next;
+        }
+    }
+    out
+}
+
+/// Every image of the scene's planes: the product of the per-axis chains, without the identity.
+/// `orders[k]` bounds the reflections along axis k.
+pub fn images(mirrors: &[Mirror], orders: [usize; 3]) -> Vec<Image> {
+    let per_axis: Vec<Vec<(bool, f64, f64)>> = (0..3)
+        .map(|k| {
+            let planes: Vec<Mirror> = mirrors.iter().copied().filter(|m| m.axis == k).collect();
+            axis_images(&planes, orders[k])
+        })
+        .collect();
+    let mut out = Vec::new();
+    for a in &per_axis[0] {
+        for b in &per_axis[1] {
+            for c in &per_axis[2] {
+                let img = Image {
+                    flip: [a.0, b.0, c.0],
+                    offset: [a.1, b.1, c.1],
+                    sign: a.2 * b.2 * c.2,
+                };
+                if img.flip != [false; 3] {
+                    out.push(img);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// One wet sub-member as the correction sees it.
+#[derive(Debug, Clone)]
+pub struct Source {
+    /// Its sampling point, m.
+    pub sample: V3,
+    /// Unit direction of the sampled relative velocity (the stream the linearisation is about).
+    pub stream: V3,
+    /// Where its reaction enters the fluid (the points of `reaction_points.rs`, equal shares), m.
+    pub reaction_points: Vec<V3>,
+    /// Its centroid (where the mirror images of its reaction are taken), m.
+    pub centroid: V3,
+}
+
+/// The linear map from the drags of a member's wet sub-members to the streamwise disturbance
+/// at their sampling points: ρ U_i δ_i = Σ_k G_ik · drag_k, δ_i the speed the member's own
+/// reactions took from sample i (positive: slowed).
+#[derive(Debug, Clone, Default)]
+pub struct ResponseMatrix {
+    n: usize,
+    g: Vec<V3>,
+}
+
+impl ResponseMatrix {
+    /// Builds G for the sources of one member; the real reactions at their points (with the
+    /// force met along the upstream ray), the images at the centroids.
+    pub fn build(kernel: &SpreadKernel, sources: &[Source], images: &[Image]) -> ResponseMatrix {
+        let n = sources.len();
+        let mut g = vec![V3::zeros(); n * n];
+        for (i, si) in sources.iter().enumerate() {
+            for (k, sk) in sources.iter().enumerate() {
+                let share = 1.0 / sk.reaction_points.len() as f64;
+                // The reaction on the fluid is −drag: ρUδ = −ρU u'·e = −g·R = g·drag.
+                let mut acc = V3::zeros();
+                for c in &sk.reaction_points {
+                    acc += kernel.response(&si.sample, c, &si.stream, true) * share;
+                }
+                for img in images {
+                    let c = img.point(&sk.centroid);
+                    // g·(T R) = (T g)·R for a reflection T.
+                    acc +=
+                        img.vector(&kernel.response(&si.sample, &c, &si.stream, false)) * img.sign;
+                }
+                g[i * n + k] = acc;
+            }
+        }
+        ResponseMatrix { n, g }
+    }
+
+    /// ρ U_i δ_i for the given drags.
+    pub fn apply(&self, drags: &[V3], out: &mut Vec<f64>) {
+        out.clear();
+        out.extend((0..self.n).map(|i| {
+            (0..self.n)
+                .map(|k| self.g[i * self.n + k].dot(&drags[k]))
+                .sum::<f64>()
+        }));
+    }
+}
+
+/// Reflection orders of the image series: one mirror image per tank wall across the stream,
+/// and four along gravity, where the floor (Neumann) and the free surface (Dirichlet) alternate
+/// and the series converges (test `mirrors_make_the_wall_and_surface_conditions`: orders 4 and
+/// 8 agree within 5 % in the worst place, next to the floor, and far better elsewhere).
+const HORIZONTAL_ORDER: usize = 1;
+const VERTICAL_ORDER: usize = 4;
+
+/// Fixed-point iterations allowed per member before the estimate is declared divergent.
+const MAX_ITERATIONS: usize = 100;
+
+/// The undisturbed-velocity estimate of one run: the spreading kernel of the fluid, the tank's
+/// free-slip walls and which axis is up.
+#[derive(Debug, Clone)]
+pub struct SelfInduction {
+    kernel: SpreadKernel,
+    density: f64,
+    walls: Vec<Mirror>,
+    /// The axis gravity acts along and +1/−1 for which way is up; `None` if gravity is not
+    /// along an axis (then no free-surface mirror is used).
+    up: Option<(usize, f64)>,
+    images: Vec<Image>,
+    sources: Vec<Source>,
+    drags: Vec<V3>,
+    rhs: Vec<f64>,
+}
+
+/// What the correction needs of one wet sub-member.
+#[derive(Debug, Clone)]
+pub struct WetSub {
+    /// Member it belongs to.
+    pub member: usize,
+    /// Sampled relative velocity (fluid minus member), m/s.
+    pub v_rel: V3,
+    /// Its sampling point, m.
+    pub sample: V3,
+    /// Its centroid, m.
+    pub centroid: V3,
+    /// Where its reaction enters the fluid (equal shares), m.
+    pub reaction_points: Vec<V3>,
+    /// Top of its wet part along "up" (lowest point + wet length · |t·up|), m.
+    pub wet_top_up: f64,
+}
+
+/// The estimate did not converge (a member's own disturbance as large as the flow).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Divergent {
+    /// Member index.
+    pub member: usize,
+}
+
+impl SelfInduction {
+    /// For a tank `[min, max]` with the given closed faces (x−, x+, y−, y+, z−, z+), density and
+    /// gravity.
+    pub fn new(
+        kernel: SpreadKernel,
+        density: f64,
+        tank_min: [f64; 3],
+        tank_max: [f64; 3],
+        closed: [bool; 6],
+        gravity: V3,
+    ) -> SelfInduction {
+        let mut walls = Vec::new();
+        for k in 0..3 {
+            if closed[2 * k] {
+                walls.push(Mirror {
+                    axis: k,
+                    at: tank_min[k],
+                    sign: 1.0,
+                });
+            }
+            if closed[2 * k + 1] {
+                walls.push(Mirror {
+                    axis: k,
+                    at: tank_max[k],
+                    sign: 1.0,
+                });
+            }
+        }
+        let g = gravity.norm();
+        let up = (0..3).find_map(|k| {
+            let others = (0..3).filter(|&j| j != k).all(|j| gravity[j] == 0.0);
+            (g > 0.0 && others).then(|| (k, -gravity[k].signum()))
+        });
+        SelfInduction {
+            kernel,
+            density,
+            walls,
+            up,
+            images: Vec::new(),
+            sources: Vec::new(),
+            drags: Vec::new(),
+            rhs: Vec::new(),
+        }
+    }
+
+    /// The "up" coordinate of a point (0 if gravity is not along an axis).
+    pub fn up_of(&self, p: &V3) -> f64 {
+        self.up.map_or(0.0, |(k, s)| s * p[k])
+    }
+
+    /// |t·up| of a unit axis.
+    pub fn verticality(&self, t: &V3) -> f64 {
+        self.up.map_or(0.0, |(k, _)| t[k].abs())
+    }
+
+    /// The mirrors for one member: the tank walls, plus the free surface at the member's
+    /// highest wet point where the member pierces it (some sub-member, wet or dry, not fully
+    /// wet by eq. (20)). A fully
+    /// submerged member gets no surface mirror: its depth below the surface is not known here,
+    /// so the estimate is that of deep water (larger than with the mirror).
+    fn member_images(&mut self, wet: &[WetSub], pierces_surface: bool) {
+        let mut mirrors = self.walls.clone();
+        let mut orders = [HORIZONTAL_ORDER; 3];
+        if let Some((k, s)) = self.up {
+            orders[k] = VERTICAL_ORDER;
+            if pierces_surface {
+                let top = wet.iter().map(|w| w.wet_top_up).fold(f64::MIN, f64::max);
+                // The open top face is replaced by the free surface; a closed lid above it
+                // stays out (the water does not reach it where a sub-member is dry).
+                mirrors.retain(|m| !(m.axis == k && m.at * s > top));
+                mirrors.push(Mirror {
+                    axis: k,
+                    at: s * top,
+                    sign: -1.0,
+                });
+            }
+        }
+        self.images = images(&mirrors, orders);
+    }
+
+    /// Corrects the relative velocities of the wet sub-members of one member (`wet`, all of
+    /// the same member): each is lengthened along itself by the disturbance δ that the
+    /// member's own reactions cause at its sampling point, the fixed point of
+    /// ρ (|v_s| + δ_i) δ_i = Σ_k G_ik · drag_k(v_s,k + δ_k ê_k), where `drag_of(j, v_rel)` is
+    /// the drag of `wet[j]` at a relative velocity. Writes the corrected relative velocities.
+    pub fn correct_member(
+        &mut self,
+        wet: &[WetSub],
+        pierces_surface: bool,
+        drag_of: impl Fn(usize, &V3) -> V3,
+        corrected: &mut Vec<V3>,
+    ) -> Result<(), Divergent> {
+        corrected.clear();
+        let n = wet.len();
+        if n == 0 {
+            return Ok(());
+        }
+        self.member_images(wet, pierces_surface);
+        self.sources.clear();
+        self.sources.extend(wet.iter().map(|w| {
+            let speed = w.v_rel.norm();
+            Source {
+                sample: w.sample,
+                stream: if speed > 0.0 {
+                    w.v_rel / speed
+                } else {
+                    V3::zeros()
+                },
+                reaction_points: w.reaction_points.clone(),
+                centroid: w.centroid,
+            }
+        }));
+        let g = ResponseMatrix::build(&self.kernel, &self.sources, &self.images);
+        let mut delta = vec![0.0; n];
+        let scale = 1.0 + wet.iter().map(|w| w.v_rel.norm()).fold(0.0, f64::max);
+        for _ in 0..MAX_ITERATIONS {
+            self.drags.clear();
+            for (j, w) in wet.iter().enumerate() {
+                let v = w.v_rel + self.sources[j].stream * delta[j];
+                self.drags.push(drag_of(j, &v));
+            }
+            g.apply(&self.drags, &mut self.rhs);
+            let mut change: f64 = 0.0;
+            for (j, w) in wet.iter().enumerate() {
+                // ρ (U_s + δ) δ = rhs: the root that vanishes with rhs (δ ≥ −U_s/2).
+                let (u, q) = (w.v_rel.norm(), self.rhs[j] / self.density);
+                let next = if u == 0.0 {
+                    0.0
+                } else {
+                    0.5 * (-u + (u * u + 4.0 * q).max(0.0).sqrt())
+                };
+                change = change.max((next - delta[j]).abs());
+                delta[j] = next;
+            }
+            if change <= 1e-12 * scale {
+                corrected.extend(
+                    wet.iter()
+                        .zip(&self.sources)
+                        .zip(&delta)
+                        .map(|((w, s), d)| w.v_rel + s.stream * *d),
+                );
+                return Ok(());
+            }
+        }
+        Err(Divergent {
+            member: wet[0].member,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PI: f64 = std::f64::consts::PI;
+
+    /// The tabulated Wendland kernel integrates to one and its enclosed mass is monotone.
+    #[test]
+    fn wendland_table_is_normalised() {
+        let k = SpreadKernel::wendland_c2(0.024);
+        assert!((k.enclosed(0.024) - 1.0).abs() < 1e-12);
+        assert_eq!(k.enclosed(1.0), 1.0);
+        // Analytic W(0) = 21/(16π h³), h = 0.012 m; trapezoid error of the normalisation only.
+        let w0 = 21.0 / (16.0 * PI * 0.012f64.powi(3));
+        assert!((k.w(0.0) / w0 - 1.0).abs() < 1e-4, "{}", k.w(0.0) / w0);
+        let mut last = 0.0;
+        for j in 0..100 {
+            let m = k.enclosed(0.024 * j as f64 / 99.0);
+            assert!(m >= last);
+            last = m;
+        }
+    }
+
+    /// The 12-point Gauss rule on chords of the kernel against a fine midpoint sum (tolerance
+    /// 2e-3: the linear interpolation of the 257-point table), and the half chord up to the
+    /// closest approach against half of it.
+    #[test]
+    fn ray_integrals_match_a_fine_sum() {
+        let k = SpreadKernel::wendland_c2(0.024);
+        for b in [0.0, 0.005, 0.015, 0.023] {
+            let b2: f64 = b * b;
+            let n = 200_000;
+            let a = (0.024f64 * 0.024 - b2).sqrt();
+            let h = 2.0 * a / n as f64;
+            let fine: f64 = (0..n)
+                .map(|j| {
+                    let s = -a + (j as f64 + 0.5) * h;
+                    k.w((b2 + s * s).sqrt()) * h
+                })
+                .sum();
+            let full = k.ray(b2, 1.0);
+            assert!((full / fine - 1.0).abs() < 2e-3, "b {b}: {full} vs {fine}");
+            let half = k.ray(b2, 0.0);
+            // 3e-3: at b = 0.023 m the chord is short and the table's interpolation error
+            // relatively larger (2.1e-3 measured).
+            assert!(
+                (half / (0.5 * fine) - 1.0).abs() < 3e-3,
+                "b {b}: {half} vs {fine}"
+            );
+        }
+        assert_eq!(k.ray(0.03f64.powi(2), 0.0), 0.0);
+        assert_eq!(k.ray(0.0, -0.03), 0.0);
+    }
+
+    /// Far upstream of a reaction −F ê the disturbance is Landau & Lifshitz's source of
+    /// strength F/(ρU): ρUδ = F/(4π L²) at a distance L ahead (no force on the way).
+    #[test]
+    fn far_field_is_a_source() {
+        let k = SpreadKernel::wendland_c2(0.024);
+        let e = V3::x();
+        let src = Source {
+            sample: V3::new(-0.1, 0.0, 0.0),
+            stream: e,
+            reaction_points: vec![V3::zeros()],
+            centroid: V3::zeros(),
+        };
+        let g = ResponseMatrix::build(&k, &[src], &[]);
+        let mut out = Vec::new();
+        g.apply(&[V3::new(2.0, 0.0, 0.0)], &mut out);
+        let expect = 2.0 / (4.0 * PI * 0.01);
+        assert!(
+            (out[0] / expect - 1.0).abs() < 1e-12,
+            "{} vs {expect}",
+            out[0]
+        );
+        // Beside the source (not upstream) the streamwise part of a source flow vanishes.
+        let side = Source {
+            sample: V3::new(0.0, 0.1, 0.0),
+            stream: e,
+            reaction_points: vec![V3::zeros()],
+            centroid: V3::zeros(),
+        };
+        ResponseMatrix::build(&k, &[side], &[]).apply(&[V3::new(2.0, 0.0, 0.0)], &mut out);
+        assert!(out[0].abs() < 1e-15);
+    }
+
+    /// At the centre of a reaction the pressure part vanishes by symmetry and the disturbance is
+    /// the force met on the way: half the chord integral of the kernel.
+    #[test]
+    fn at_the_reaction_the_upstream_half_of_the_force_has_acted() {
+        let k = SpreadKernel::wendland_c2(0.024);
+        let src = Source {
+            sample: V3::zeros(),
+            stream: V3::x(),
+            reaction_points: vec![V3::zeros()],
+            centroid: V3::zeros(),
+        };
+        let mut out = Vec::new();
+        ResponseMatrix::build(&k, &[src], &[]).apply(&[V3::new(1.0, 0.0, 0.0)], &mut out);
+        assert!((out[0] / k.ray(0.0, 0.0) - 1.0).abs() < 1e-12);
+        // The half and the full chord by separate 12-point rules (ray_integrals_match_a_fine_sum).
+        assert!((out[0] / (0.5 * k.ray(0.0, 1.0)) - 1.0).abs() < 3e-3);
+    }
+
+    /// A free-slip floor doubles the source seen along the floor; a free surface (p' = 0)
+    /// cancels it on the surface plane.
+    #[test]
+    fn mirrors_make_the_wall_and_surface_conditions() {
+        let k = SpreadKernel::wendland_c2(0.024);
+        let at = |mirrors: &[Mirror], sample: V3, c: V3| {
+            let imgs = images(mirrors, [2, 2, 4]);
+            let src = Source {
+                sample,
+                stream: V3::x(),
+                reaction_points: vec![c],
+                centroid: c,
+            };
+            let mut out = Vec::new();
+            ResponseMatrix::build(&k, &[src], &imgs).apply(&[V3::new(1.0, 0.0, 0.0)], &mut out);
+            out[0]
+        };
+        let floor = Mirror {
+            axis: 2,
+            at: 0.0,
+            sign: 1.0,
+        };
+        let free = at(&[], V3::new(-0.1, 0.0, 0.0), V3::zeros());
+        let on_floor = at(&[floor], V3::new(-0.1, 0.0, 0.0), V3::zeros());
+        assert!((on_floor / free - 2.0).abs() < 1e-12);
+        let surface = Mirror {
+            axis: 2,
+            at: 0.05,
+            sign: -1.0,
+        };
+        let on_surface = at(
+            &[surface],
+            V3::new(-0.1, 0.0, 0.05),
+            V3::new(0.0, 0.0, 0.02),
+        );
+        assert!(on_surface.abs() < 1e-15, "{on_surface}");
+        // Floor and surface together: the alternating series converges (order 4 vs 8 agree).
+        let both = [floor, surface];
+        let s4 = {
+            let imgs = images(&both, [0, 0, 4]);
+            let src = Source {
+                sample: V3::new(-0.05, 0.0, 0.02),
+                stream: V3::x(),
+                reaction_points: vec![V3::new(0.0, 0.0, 0.02)],
+                centroid: V3::new(0.0, 0.0, 0.02),
+            };
+            let mut out = Vec::new();
+            ResponseMatrix::build(&k, std::slice::from_ref(&src), &imgs)
+                .apply(&[V3::x()], &mut out);
+            let imgs8 = images(&both, [0, 0, 8]);
+            let mut out8 = Vec::new();
+            ResponseMatrix::build(&k, &[src], &imgs8).apply(&[V3::x()], &mut out8);
+            (out[0], out8[0])
+        };
+        assert!((s4.0 / s4.1 - 1.0).abs() < 0.05, "{s4:?}");
+    }
+
+    /// One sub-member in open water with a quadratic drag c|v|v: the fixed point of
+    /// ρ (U + δ) δ = g c (U + δ)² is U + δ = U/(1 − g c/ρ), g the response at its sample.
+    #[test]
+    fn the_fixed_point_of_one_sub_member_is_closed_form() {
+        let k = SpreadKernel::wendland_c2(0.024);
+        let mut est = SelfInduction::new(
+            k.clone(),
+            1000.0,
+            [-9.0; 3],
+            [9.0; 3],
+            [false; 6],
+            V3::zeros(),
+        );
+        let wet = WetSub {
+            member: 0,
+            v_rel: V3::new(0.8, 0.0, 0.0),
+            sample: V3::new(-0.02, 0.0, 0.0),
+            centroid: V3::zeros(),
+            reaction_points: vec![V3::zeros()],
+            wet_top_up: 0.0,
+        };
+        let c = 0.5 * 1000.0 * 2.1 * 0.02 * 0.01;
+        let mut out = Vec::new();
+        est.correct_member(
+            std::slice::from_ref(&wet),
+            false,
+            |_, v| v * (c * v.norm()),
+            &mut out,
+        )
+        .unwrap();
+        let g = k.response(&wet.sample, &wet.centroid, &V3::x(), true).x;
+        let expect = 0.8 / (1.0 - g * c / 1000.0);
+        assert!(g > 0.0 && expect > 0.81, "g {g}");
+        assert!(
+            (out[0].x / expect - 1.0).abs() < 1e-10,
+            "{} vs {expect}",
+            out[0].x
+        );
+        assert_eq!(out[0].y, 0.0);
+        // A drag as strong as the flow (g c/ρ ≥ 1) has no fixed point: an error, not a value.
+        let strong = 1000.0 / g * 1.5;
+        assert!(
+            est.correct_member(&[wet], false, |_, v| v * (strong * v.norm()), &mut out)
+                .is_err()
+        );
+    }
+}
