@@ -1,10 +1,13 @@
-//! `rigid-structure`: a reference structure participant made of fixed, straight members.
+//! `rigid-structure`: a reference structure participant made of rigid, straight members.
 //!
-//! Each case member is split into `elements_per_member` equal elements that never move. The
+//! Each case member is split into `elements_per_member` equal elements that do not deform; they
+//! stand still, or all translate at the constant `tow_velocity_m_s` (a towing-tank run: a member
+//! pulled through still water sees, in its own frame, a uniform stream of that speed). The
 //! loads it receives are checked (known element, ξ in [−1, 1], finite force), split to the nodes
 //! by paper eqs. (22)–(23), and summed per member; the sums are reported as probes
-//! `<member>_load_{x,y,z}_n`. Displacement probes read 0, centroid probes the member's midpoint. It shows the smallest complete
-//! structure participant and verifies the load path of the framework.
+//! `<member>_load_{x,y,z}_n`. Displacement probes read the tow displacement, centroid probes the
+//! member's midpoint moved by it. It shows the smallest complete structure participant and
+//! verifies the load path of the framework.
 //!
 //! It depends on `protocol` only.
 
@@ -12,7 +15,7 @@ use std::collections::HashMap;
 use std::path::Path;
 use std::process::ExitCode;
 
-use protocol::case::{Case, ProbeKind};
+use protocol::case::{Case, Component, ProbeKind};
 use protocol::runtime::{
     CheckError, Setup, SolverError, StepReport, StructureSolver, Window, parse_options,
     run_structure,
@@ -27,6 +30,9 @@ struct Options {
     /// Elements each member is split into.
     #[serde(default = "one")]
     elements_per_member: u32,
+    /// Velocity at which every member translates, m/s (zero: fixed members).
+    #[serde(default)]
+    tow_velocity_m_s: [f64; 3],
 }
 
 fn one() -> u32 {
@@ -44,9 +50,16 @@ struct RigidStructure {
     index: HashMap<u64, usize>,
     member_names: Vec<String>,
     member_loads: Vec<[f64; 3]>,
-    /// The case's structure probes with their constant values (a rigid member never moves:
-    /// displacements read 0, a centroid is the member's midpoint).
-    fixed_probes: Vec<(String, f64)>,
+    /// The case's structure probes with their values at t = 0 and the component of the tow
+    /// they move with (a displacement reads 0 at the start, a centroid is the member's
+    /// midpoint).
+    fixed_probes: Vec<(String, [f64; 3], Component)>,
+    /// The segments' end positions at t = 0, m.
+    initial: Vec<([f64; 3], [f64; 3])>,
+    /// `tow_velocity_m_s`.
+    tow: [f64; 3],
+    /// Time of the segments' current positions, s.
+    time_s: f64,
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -73,6 +86,12 @@ impl StructureSolver for RigidStructure {
                 vec![CheckError::new(
                     format!("{KEY}.elements_per_member"),
                     "must be at least 1",
+                )]
+            }
+            Ok(o) if !o.tow_velocity_m_s.iter().all(|v| v.is_finite()) => {
+                vec![CheckError::new(
+                    format!("{KEY}.tow_velocity_m_s"),
+                    format!("{:?} is not a finite velocity", o.tow_velocity_m_s),
                 )]
             }
             Ok(_) => Vec::new(),
@@ -109,8 +128,8 @@ impl StructureSolver for RigidStructure {
                     flags: 0,
                     x0_m: at(w0),
                     x1_m: at(w1),
-                    v0_m_s: [0.0; 3],
-                    v1_m_s: [0.0; 3],
+                    v0_m_s: options.tow_velocity_m_s,
+                    v1_m_s: options.tow_velocity_m_s,
                     section_axis_x: e_x,
                     section_size_m: [member.section.width_m, member.section.depth_m],
                 });
@@ -125,21 +144,27 @@ impl StructureSolver for RigidStructure {
             .probes
             .iter()
             .filter_map(|p| match &p.kind {
-                ProbeKind::Displacement { .. } => Some((p.name.clone(), 0.0)),
+                ProbeKind::Displacement { component, .. } => {
+                    Some((p.name.clone(), [0.0; 3], *component))
+                }
                 ProbeKind::Centroid { member, component } => {
                     let m = &case.members[case.member_index(member)?];
                     let mid = [0, 1, 2].map(|k| 0.5 * (m.start_m[k] + m.end_m[k]));
-                    Some((p.name.clone(), component.of(mid)))
+                    Some((p.name.clone(), mid, *component))
                 }
                 _ => None,
             })
             .collect();
+        let initial = segments.iter().map(|s| (s.x0_m, s.x1_m)).collect();
         Ok(RigidStructure {
+            initial,
             segments,
             index,
             member_names: case.members.iter().map(|m| m.name.clone()).collect(),
             member_loads: vec![[0.0; 3]; case.members.len()],
             fixed_probes,
+            tow: options.tow_velocity_m_s,
+            time_s: 0.0,
         })
     }
 
@@ -155,7 +180,8 @@ impl StructureSolver for RigidStructure {
 
     fn probes(&self, out: &mut Vec<f64>) {
         out.clear();
-        out.extend(self.fixed_probes.iter().map(|p| p.1));
+        let moved = |base: &[f64; 3]| [0, 1, 2].map(|k| base[k] + self.tow[k] * self.time_s);
+        out.extend(self.fixed_probes.iter().map(|p| p.2.of(moved(&p.1))));
         out.extend(self.member_loads.iter().flatten());
     }
 
@@ -169,11 +195,7 @@ impl StructureSolver for RigidStructure {
         0
     }
 
-    fn advance(
-        &mut self,
-        _window: &Window,
-        loads: &[PointLoad],
-    ) -> Result<StepReport, SolverError> {
+    fn advance(&mut self, window: &Window, loads: &[PointLoad]) -> Result<StepReport, SolverError> {
         self.member_loads.iter_mut().for_each(|l| *l = [0.0; 3]);
         for load in loads {
             let Some(&i) = self.index.get(&load.element_id) else {
@@ -192,6 +214,14 @@ impl StructureSolver for RigidStructure {
                 *t += f1[k] + f2[k];
             }
         }
+        // The members move on rigidly, placed from their start so no round-off accumulates.
+        self.time_s = window.time_s + window.dt_s;
+        for (s, (x0, x1)) in self.segments.iter_mut().zip(&self.initial) {
+            for k in 0..3 {
+                s.x0_m[k] = x0[k] + self.tow[k] * self.time_s;
+                s.x1_m[k] = x1[k] + self.tow[k] * self.time_s;
+            }
+        }
         Ok(StepReport::default())
     }
 
@@ -203,8 +233,8 @@ impl StructureSolver for RigidStructure {
             flags: 0,
             x0_m: s.x0_m,
             x1_m: s.x1_m,
-            u0_m: [0.0; 3],
-            u1_m: [0.0; 3],
+            u0_m: self.tow.map(|v| v * self.time_s),
+            u1_m: self.tow.map(|v| v * self.time_s),
             section_size_m: s.section_size_m,
             section_forces: [0.0; 6],
         }));

@@ -1,0 +1,95 @@
+//! `coupling.sampled_velocity = "undisturbed"` end to end (issue #16 part 1, docs/coupling.md):
+//! the real ISPH fluid, the real coordinator, a member towed through still water, whose
+//! undisturbed relative velocity is known in advance (the tow speed).
+
+use integration_tests::{Csv, Scratch, case, run_case, summary};
+
+/// The tow speed of `cases/towed_thin_member`, m/s (in −x).
+const TOW_M_S: f64 = 0.5;
+
+/// Mean over t ∈ [0.2, 0.5] s (after the start-up, the member 0.1–0.25 m from its start) of a
+/// `forces.csv` column.
+fn late_mean(forces: &Csv, column: &str) -> f64 {
+    let t = forces.numbers("time_s");
+    let v = forces.numbers(column);
+    let late: Vec<f64> = t
+        .iter()
+        .zip(&v)
+        .filter(|(t, _)| **t >= 0.2)
+        .map(|(_, v)| *v)
+        .collect();
+    assert!(late.len() > 200, "{} rows after 0.2 s", late.len());
+    late.iter().sum::<f64>() / late.len() as f64
+}
+
+/// Runs the towed member in one mode; returns (the relative-speed deficit of the velocity the
+/// drag law used, that of the sampled velocity), both as fractions of the tow speed.
+fn towed(mode: &str) -> (f64, f64) {
+    let out = Scratch::new(&format!("towed_{mode}"));
+    let o = run_case(
+        &case("towed_thin_member"),
+        out.path(),
+        &[&format!("coupling.sampled_velocity=\"{mode}\"")],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The bookkeeping stays exact in either mode (Σ reactions applied = −Σ drag).
+    let s = summary(out.path());
+    let imbalance = s["momentum"]["max_applied_imbalance_n"].as_f64().unwrap();
+    assert!(imbalance <= 1e-9, "imbalance {imbalance} N");
+    let forces = Csv::read(&out.join("forces.csv"));
+    // Still water: the undisturbed fluid velocity is zero, the relative one +TOW in x; the
+    // member's own reaction drags the water along (−x), which lowers the relative speed.
+    let used = -late_mean(&forces, "mean_vx_m_s") / TOW_M_S;
+    let sampled = -late_mean(&forces, "sampled_vx_m_s") / TOW_M_S;
+    (used, sampled)
+}
+
+/// TOWING TANK: a D = 5 mm post (D/d = 0.5) towed at 0.5 m/s through still water at d = 10 mm.
+///
+/// What it pins (measured 2026-12-22, docs/coupling.md "Measurements"): the paper's sampled
+/// relative speed is 9.4 % below the tow speed; the undisturbed estimate leaves 4.7 %. The
+/// bounds: the paper's deficit above 6 % (the self-induced slowing is real and measurable; the
+/// same run in a tank twice as wide gave 9.7 %, so the margin is not a blockage effect); the
+/// corrected deficit below 6.5 % and below 0.65 × the paper's (a broken or missing correction
+/// gives the paper's deficit or more: in this mode the larger drag slows the water more).
+/// Issue #16 asks for 3 %, which the quasi-steady estimate does not reach here: the
+/// disturbance in the ISPH fluid keeps growing over the run (docs/coupling.md, "Limits").
+#[test]
+fn towed_member_sees_the_tow_speed_better_with_the_undisturbed_estimate() {
+    let (paper, paper_sampled) = towed("paper");
+    assert_eq!(paper, paper_sampled, "the paper's form uses the sample");
+    assert!(paper > 0.06, "paper deficit {paper}");
+    let (corrected, sampled) = towed("undisturbed");
+    assert!(
+        corrected < 0.065 && corrected < 0.65 * paper,
+        "corrected deficit {corrected} (paper {paper})"
+    );
+    assert!(
+        sampled > corrected,
+        "sampled {sampled}, corrected {corrected}"
+    );
+}
+
+/// A prescribed flow is not changed by the reactions: it declares no kernel (protocol minor 1),
+/// the estimate is off and the analytic drag ½ C_D(0) ρ U² D h holds exactly.
+#[test]
+fn prescribed_flow_drag_is_exact_in_undisturbed_mode() {
+    let out = Scratch::new("uniform_undisturbed");
+    let o = run_case(
+        &case("uniform_flow_fixed_member"),
+        out.path(),
+        &["coupling.sampled_velocity=\"undisturbed\""],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let forces = Csv::read(&out.join("forces.csv"));
+    let expect = 0.5 * 2.10 * 1000.0 * 1.0 * 0.05 * 0.2;
+    for (drag, (u, us)) in forces.numbers("drag_x_n").iter().zip(
+        forces
+            .numbers("mean_vx_m_s")
+            .iter()
+            .zip(forces.numbers("sampled_vx_m_s")),
+    ) {
+        assert!((drag - expect).abs() <= 1e-12 * expect, "{drag}");
+        assert_eq!(*u, us);
+    }
+}
