@@ -22,9 +22,18 @@ fn late_mean(forces: &Csv, column: &str) -> f64 {
     late.iter().sum::<f64>() / late.len() as f64
 }
 
-/// Runs the towed member in one mode; returns (the relative-speed deficit of the velocity the
-/// drag law used, that of the sampled velocity), both as fractions of the tow speed.
-fn towed(mode: &str) -> (f64, f64) {
+/// The towed member's relative-speed deficits in one mode, as fractions of the tow speed.
+struct Deficits {
+    /// Of the velocity the drag law used.
+    used: f64,
+    /// Of the sampled velocity.
+    sampled: f64,
+    /// The linear estimate's self-slowing (`self_slowing_m_s`).
+    predicted: f64,
+}
+
+/// Runs the towed member in one mode.
+fn towed(mode: &str) -> Deficits {
     let out = Scratch::new(&format!("towed_{mode}"));
     let o = run_case(
         &case("towed_thin_member"),
@@ -39,35 +48,48 @@ fn towed(mode: &str) -> (f64, f64) {
     let forces = Csv::read(&out.join("forces.csv"));
     // Still water: the undisturbed fluid velocity is zero, the relative one +TOW in x; the
     // member's own reaction drags the water along (−x), which lowers the relative speed.
-    let used = -late_mean(&forces, "mean_vx_m_s") / TOW_M_S;
-    let sampled = -late_mean(&forces, "sampled_vx_m_s") / TOW_M_S;
-    (used, sampled)
+    Deficits {
+        used: -late_mean(&forces, "mean_vx_m_s") / TOW_M_S,
+        sampled: -late_mean(&forces, "sampled_vx_m_s") / TOW_M_S,
+        predicted: late_mean(&forces, "self_slowing_m_s") / TOW_M_S,
+    }
 }
 
 /// TOWING TANK: a D = 5 mm post (D/d = 0.5) towed at 0.5 m/s through still water at d = 10 mm.
 ///
 /// What it pins (measured 2026-12-22, docs/coupling.md "Measurements"): the paper's sampled
-/// relative speed is 9.4 % below the tow speed; the undisturbed estimate leaves 4.7 %. The
-/// bounds: the paper's deficit above 6 % (the self-induced slowing is real and measurable; the
-/// same run in a tank twice as wide gave 9.7 %, so the margin is not a blockage effect); the
-/// corrected deficit below 6.5 % and below 0.65 × the paper's (a broken or missing correction
-/// gives the paper's deficit or more: in this mode the larger drag slows the water more).
-/// Issue #16 asks for 3 %, which the quasi-steady estimate does not reach here: the
-/// disturbance in the ISPH fluid keeps growing over the run (docs/coupling.md, "Limits").
+/// relative speed is 9.4 % below the tow speed and the linear estimate predicts 8.6 % of it;
+/// with the estimate removed from the sample 4.7 % remain. The bounds: the paper's deficit
+/// above 6 % (the self-induced slowing is real and measurable; the same run in a tank twice as
+/// wide gave 9.7 %, so it is not blockage); the prediction within 2 % of the tow speed of the
+/// measured deficit (0.8 % measured; the measured deficit itself moves from 8.2 to 10.5 %
+/// across the averaging window); the corrected deficit below 6.5 % and below 0.65 × the
+/// paper's (a broken or missing correction gives the paper's deficit or more: in this mode the
+/// larger drag slows the water more). Issue #16 asks for 3 %, which the quasi-steady estimate
+/// does not reach here: the disturbance in the ISPH fluid keeps growing with the distance
+/// travelled (docs/coupling.md, "Limits").
 #[test]
 fn towed_member_sees_the_tow_speed_better_with_the_undisturbed_estimate() {
-    let (paper, paper_sampled) = towed("paper");
-    assert_eq!(paper, paper_sampled, "the paper's form uses the sample");
-    assert!(paper > 0.06, "paper deficit {paper}");
-    let (corrected, sampled) = towed("undisturbed");
-    assert!(
-        corrected < 0.065 && corrected < 0.65 * paper,
-        "corrected deficit {corrected} (paper {paper})"
+    let paper = towed("paper");
+    assert_eq!(
+        paper.used, paper.sampled,
+        "the paper's form uses the sample"
     );
+    assert!(paper.sampled > 0.06, "paper deficit {}", paper.sampled);
     assert!(
-        sampled > corrected,
-        "sampled {sampled}, corrected {corrected}"
+        (paper.predicted - paper.sampled).abs() < 0.02,
+        "predicted self-slowing {} against the measured {}",
+        paper.predicted,
+        paper.sampled
     );
+    let corrected = towed("undisturbed");
+    assert!(
+        corrected.used < 0.065 && corrected.used < 0.65 * paper.sampled,
+        "corrected deficit {} (paper {})",
+        corrected.used,
+        paper.sampled
+    );
+    assert!(corrected.sampled > corrected.used);
 }
 
 /// A prescribed flow is not changed by the reactions: it declares no kernel (protocol minor 1),

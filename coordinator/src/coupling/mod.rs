@@ -37,6 +37,10 @@ pub struct MemberTotals {
     pub velocity_sum: V3,
     /// Sum of the sampled fluid velocities of the wet sub-members, m/s.
     pub sampled_velocity_sum: V3,
+    /// Sum over the wet sub-members of the speed the member's own reactions take from their
+    /// samples by the linear estimate (`self_induced.rs`), m/s; NaN where the fluid declared
+    /// no kernel.
+    pub self_slowing_sum: f64,
     /// Number of wet sub-members.
     pub wet: u32,
     /// Number of sub-members.
@@ -54,6 +58,16 @@ impl MemberTotals {
     /// Mean sampled fluid velocity over the wet sub-members (zero if none is wet).
     pub fn mean_sampled_velocity(&self) -> V3 {
         self.mean_of(&self.sampled_velocity_sum)
+    }
+
+    /// Mean estimated self-slowing over the wet sub-members (zero if none is wet, NaN if not
+    /// estimated).
+    pub fn mean_self_slowing(&self) -> f64 {
+        if self.wet == 0 {
+            0.0
+        } else {
+            self.self_slowing_sum / f64::from(self.wet)
+        }
     }
 
     fn mean_of(&self, sum: &V3) -> V3 {
@@ -84,11 +98,6 @@ pub enum CouplingError {
         /// Why.
         reason: String,
     },
-    /// The undisturbed-velocity estimate did not converge for a member.
-    Estimate {
-        /// Member index.
-        member: usize,
-    },
 }
 
 impl std::fmt::Display for CouplingError {
@@ -105,13 +114,6 @@ impl std::fmt::Display for CouplingError {
                 f,
                 "sent sample {index} (point ({:.4}, {:.4}, {:.4}) m) with {reason}",
                 position[0], position[1], position[2]
-            ),
-            CouplingError::Estimate { member } => write!(
-                f,
-                "sent velocities at member {member} that the undisturbed-velocity estimate \
-                 cannot correct: the member's own reaction would slow the flow by more than \
-                 it brings (the linear estimate of docs/coupling.md does not converge); set \
-                 coupling.sampled_velocity = \"paper\" to use the sampled velocity as it is"
             ),
         }
     }
@@ -151,6 +153,8 @@ pub struct CouplingModel {
     next_memory: HashMap<(u64, u32), V3>,
     /// Work arrays of [`CouplingModel::evaluate`].
     scratch: Scratch,
+    /// Member-windows where the undisturbed-velocity estimate had no fixed point.
+    estimate_fallbacks: u64,
 }
 
 /// One wet sub-member of the window being evaluated.
@@ -164,6 +168,8 @@ struct Wet {
     lambda: f64,
     /// Relative velocity the drag law uses (sampled, then corrected), m/s.
     v_rel: V3,
+    /// Speed its member's reactions take from its sample by the linear estimate (NaN: none).
+    slowing: f64,
 }
 
 #[derive(Debug, Default)]
@@ -176,6 +182,8 @@ struct Scratch {
     order: Vec<(usize, usize)>,
     member_wet: Vec<WetSub>,
     corrected: Vec<V3>,
+    drags: Vec<V3>,
+    delta: Vec<f64>,
 }
 
 impl CouplingModel {
@@ -225,23 +233,30 @@ impl CouplingModel {
             flow_memory: HashMap::new(),
             next_memory: HashMap::new(),
             scratch: Scratch::default(),
+            estimate_fallbacks: 0,
         }
     }
 
     /// Takes the fluid's declaration of how it spreads reactions (protocol minor 1; `None` from
-    /// a fluid of minor 0) and, for `coupling.sampled_velocity = "undisturbed"` with reactions
-    /// on, sets up the undisturbed-velocity estimate with its kernel. A fluid that spreads no
-    /// reaction through a kernel (a prescribed flow) needs no estimate. Errors name what is
-    /// missing or wrong in the fluid's declaration.
+    /// a fluid of minor 0) and, with reactions on, sets up the linear estimate of the members'
+    /// self-slowing with its kernel: reported in every mode (`forces.csv` `self_slowing_m_s`),
+    /// removed from the sample under `coupling.sampled_velocity = "undisturbed"`. A fluid that
+    /// spreads no reaction through a kernel (a prescribed flow) needs no estimate. Errors name
+    /// what is missing or wrong in the fluid's declaration; in the paper's mode an unusable or
+    /// missing kernel only leaves the diagnostic out.
     pub fn use_reaction_spreading(
         &mut self,
         spreading: Option<&ReactionSpreading>,
     ) -> Result<(), String> {
         self.self_induced = None;
-        if !(self.reaction && self.sampled_velocity == SampledVelocity::Undisturbed) {
+        let needed = self.sampled_velocity == SampledVelocity::Undisturbed;
+        if !self.reaction {
             return Ok(());
         }
         let Some(spreading) = spreading else {
+            if !needed {
+                return Ok(());
+            }
             return Err(
                 "does not declare how it spreads the member reactions (protocol minor \
                         0), which coupling.sampled_velocity = \"undisturbed\" needs; set \
@@ -252,8 +267,11 @@ impl CouplingModel {
         let Some(kernel) = &spreading.kernel else {
             return Ok(());
         };
-        let kernel = SpreadKernel::from_profile(kernel.radius_m, &kernel.profile)
-            .map_err(|e| format!("declared an unusable reaction kernel: {e}"))?;
+        let kernel = match SpreadKernel::from_profile(kernel.radius_m, &kernel.profile) {
+            Ok(k) => k,
+            Err(e) if needed => return Err(format!("declared an unusable reaction kernel: {e}")),
+            Err(_) => return Ok(()),
+        };
         let mut closed = [true; 6];
         closed[5] = !self.tank.open_top;
         self.self_induced = Some(SelfInduction::new(
@@ -267,9 +285,15 @@ impl CouplingModel {
         Ok(())
     }
 
+    /// How many times (member × window) the undisturbed-velocity estimate had no fixed point,
+    /// so that the member's drag used its sampled velocity in that window.
+    pub fn estimate_fallbacks(&self) -> u64 {
+        self.estimate_fallbacks
+    }
+
     /// Whether the drag law uses undisturbed-velocity estimates this run.
     pub fn corrects_sampled_velocity(&self) -> bool {
-        self.self_induced.is_some()
+        self.self_induced.is_some() && self.sampled_velocity == SampledVelocity::Undisturbed
     }
 
     /// Where C_D came from (for the summary).
@@ -361,7 +385,7 @@ impl CouplingModel {
         reactions.clear();
         self.next_memory.clear();
         self.find_wet(samples, totals)?;
-        self.correct_wet()?;
+        self.estimate_wet();
         let params = &self.force;
         for w in &self.scratch.wet {
             let sub = &self.subs[w.sub];
@@ -377,6 +401,7 @@ impl CouplingModel {
             };
             total.velocity_sum += used;
             total.sampled_velocity_sum += w.sampled;
+            total.self_slowing_sum += w.slowing;
             total.wet += 1;
             total.wet_length += f.wet_length;
             let force = f.total();
@@ -457,17 +482,20 @@ impl CouplingModel {
                 sampled: v,
                 lambda: sample.lambda_min,
                 v_rel,
+                slowing: f64::NAN,
             });
         }
         Ok(())
     }
 
-    /// Replaces the sampled relative velocities of the wet sub-members by their undisturbed
-    /// estimates, member by member (`self_induced.rs`); nothing without an estimate.
-    fn correct_wet(&mut self) -> Result<(), CouplingError> {
+    /// Estimates each wet sub-member's self-slowing, member by member (`self_induced.rs`),
+    /// and under `"undisturbed"` replaces its sampled relative velocity by the undisturbed
+    /// estimate; nothing without a kernel.
+    fn estimate_wet(&mut self) {
+        let correct = self.sampled_velocity == SampledVelocity::Undisturbed;
         let params = &self.force;
         let Some(estimate) = self.self_induced.as_mut() else {
-            return Ok(());
+            return;
         };
         let s = &mut self.scratch;
         s.order.clear();
@@ -501,24 +529,47 @@ impl CouplingModel {
                 });
             }
             let member = s.member_wet[0].member;
-            let subs = &self.subs;
-            let wet = &s.wet;
-            estimate
-                .correct_member(
-                    &s.member_wet,
-                    s.at_surface[member],
-                    |k, v| {
-                        let w = &wet[group[k].1];
-                        force_at(params, &subs[w.sub], v, w.lambda).drag()
-                    },
-                    &mut s.corrected,
-                )
-                .map_err(|e| CouplingError::Estimate { member: e.member })?;
-            for (&(_, j), v) in group.iter().zip(&s.corrected) {
+            let (subs, wet) = (&self.subs, &s.wet);
+            let drag_of = |k: usize, v: &V3| {
+                let w = &wet[group[k].1];
+                force_at(params, &subs[w.sub], v, w.lambda).drag()
+            };
+            let converged = correct
+                && estimate
+                    .correct_member(
+                        &s.member_wet,
+                        s.at_surface[member],
+                        drag_of,
+                        &mut s.corrected,
+                        &mut s.delta,
+                    )
+                    .is_ok();
+            if correct && !converged {
+                // The linear estimate says the member's own reaction would stop the flow that
+                // brings it (docs/coupling.md, "Limits"): no estimate this window; counted
+                // and reported in summary.json.
+                self.estimate_fallbacks += 1;
+                s.corrected.clear();
+                s.corrected.extend(s.member_wet.iter().map(|w| w.v_rel));
+                s.delta.clear();
+                s.delta.resize(s.member_wet.len(), f64::NAN);
+            } else if !correct {
+                s.drags.clear();
+                s.drags.extend(
+                    s.member_wet
+                        .iter()
+                        .enumerate()
+                        .map(|(k, w)| drag_of(k, &w.v_rel)),
+                );
+                estimate.slowing(&s.member_wet, s.at_surface[member], &s.drags, &mut s.delta);
+                s.corrected.clear();
+                s.corrected.extend(s.member_wet.iter().map(|w| w.v_rel));
+            }
+            for ((&(_, j), v), d) in group.iter().zip(&s.corrected).zip(&s.delta) {
                 s.wet[j].v_rel = *v;
+                s.wet[j].slowing = *d;
             }
         }
-        Ok(())
     }
 }
 

@@ -310,7 +310,9 @@ const HORIZONTAL_ORDER: usize = 1;
 const VERTICAL_ORDER: usize = 4;
 
 /// Fixed-point iterations allowed per member before the estimate is declared divergent.
-const MAX_ITERATIONS: usize = 100;
+const MAX_ITERATIONS: usize = 200;
+/// Iterations before the fixed point's steps are halved.
+const UNDAMPED_ITERATIONS: usize = 20;
 
 /// The undisturbed-velocity estimate of one run: the spreading kernel of the fluid, the tank's
 /// free-slip walls and which axis is up.
@@ -432,23 +434,9 @@ impl SelfInduction {
         self.images = images(&mirrors, orders);
     }
 
-    /// Corrects the relative velocities of the wet sub-members of one member (`wet`, all of
-    /// the same member): each is lengthened along itself by the disturbance δ that the
-    /// member's own reactions cause at its sampling point, the fixed point of
-    /// ρ (|v_s| + δ_i) δ_i = Σ_k G_ik · drag_k(v_s,k + δ_k ê_k), where `drag_of(j, v_rel)` is
-    /// the drag of `wet[j]` at a relative velocity. Writes the corrected relative velocities.
-    pub fn correct_member(
-        &mut self,
-        wet: &[WetSub],
-        pierces_surface: bool,
-        drag_of: impl Fn(usize, &V3) -> V3,
-        corrected: &mut Vec<V3>,
-    ) -> Result<(), Divergent> {
-        corrected.clear();
-        let n = wet.len();
-        if n == 0 {
-            return Ok(());
-        }
+    /// The response matrix of one member's wet sub-members (all of the same member), with the
+    /// streams taken along their sampled relative velocities.
+    fn member_response(&mut self, wet: &[WetSub], pierces_surface: bool) -> ResponseMatrix {
         self.member_images(wet, pierces_surface);
         self.sources.clear();
         self.sources.extend(wet.iter().map(|w| {
@@ -464,10 +452,67 @@ impl SelfInduction {
                 centroid: w.centroid,
             }
         }));
-        let g = ResponseMatrix::build(&self.kernel, &self.sources, &self.images);
-        let mut delta = vec![0.0; n];
+        ResponseMatrix::build(&self.kernel, &self.sources, &self.images)
+    }
+
+    /// δ of ρ (U_s + δ) δ = rhs for a sampled speed U_s: the root that vanishes with rhs
+    /// (δ ≥ −U_s/2), the linearisation about the true stream U_s + δ.
+    fn root(&self, sampled_speed: f64, rhs: f64) -> f64 {
+        let (u, q) = (sampled_speed, rhs / self.density);
+        if u == 0.0 {
+            0.0
+        } else {
+            0.5 * (-u + (u * u + 4.0 * q).max(0.0).sqrt())
+        }
+    }
+
+    /// The speed δ_i that the given drags of one member's wet sub-members (their reactions −drag
+    /// in the fluid) take from each sampling point, by the linear estimate: what the paper's
+    /// sampled velocity lacks (`forces.csv` `self_slowing_m_s`). Positive: slowed.
+    pub fn slowing(
+        &mut self,
+        wet: &[WetSub],
+        pierces_surface: bool,
+        drags: &[V3],
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
+        if wet.is_empty() {
+            return;
+        }
+        let g = self.member_response(wet, pierces_surface);
+        g.apply(drags, &mut self.rhs);
+        out.extend(
+            wet.iter()
+                .zip(&self.rhs)
+                .map(|(w, q)| self.root(w.v_rel.norm(), *q)),
+        );
+    }
+
+    /// Corrects the relative velocities of the wet sub-members of one member (`wet`, all of
+    /// the same member): each is lengthened along itself by the disturbance δ that the
+    /// member's own reactions cause at its sampling point, the fixed point of
+    /// ρ (|v_s| + δ_i) δ_i = Σ_k G_ik · drag_k(v_s,k + δ_k ê_k), where `drag_of(j, v_rel)` is
+    /// the drag of `wet[j]` at a relative velocity. Writes the corrected relative velocities
+    /// and the δ_i.
+    pub fn correct_member(
+        &mut self,
+        wet: &[WetSub],
+        pierces_surface: bool,
+        drag_of: impl Fn(usize, &V3) -> V3,
+        corrected: &mut Vec<V3>,
+        delta: &mut Vec<f64>,
+    ) -> Result<(), Divergent> {
+        corrected.clear();
+        delta.clear();
+        let n = wet.len();
+        if n == 0 {
+            return Ok(());
+        }
+        let g = self.member_response(wet, pierces_surface);
+        delta.resize(n, 0.0);
         let scale = 1.0 + wet.iter().map(|w| w.v_rel.norm()).fold(0.0, f64::max);
-        for _ in 0..MAX_ITERATIONS {
+        for iteration in 0..MAX_ITERATIONS {
             self.drags.clear();
             for (j, w) in wet.iter().enumerate() {
                 let v = w.v_rel + self.sources[j].stream * delta[j];
@@ -475,22 +520,23 @@ impl SelfInduction {
             }
             g.apply(&self.drags, &mut self.rhs);
             let mut change: f64 = 0.0;
+            // Plain iteration first; halved steps after UNDAMPED_ITERATIONS, where members
+            // whose sub-members disturb each other strongly make the plain map oscillate.
+            let step = if iteration < UNDAMPED_ITERATIONS {
+                1.0
+            } else {
+                0.5
+            };
             for (j, w) in wet.iter().enumerate() {
-                // ρ (U_s + δ) δ = rhs: the root that vanishes with rhs (δ ≥ −U_s/2).
-                let (u, q) = (w.v_rel.norm(), self.rhs[j] / self.density);
-                let next = if u == 0.0 {
-                    0.0
-                } else {
-                    0.5 * (-u + (u * u + 4.0 * q).max(0.0).sqrt())
-                };
+                let next = self.root(w.v_rel.norm(), self.rhs[j]);
                 change = change.max((next - delta[j]).abs());
-                delta[j] = next;
+                delta[j] += step * (next - delta[j]);
             }
             if change <= 1e-12 * scale {
                 corrected.extend(
                     wet.iter()
                         .zip(&self.sources)
-                        .zip(&delta)
+                        .zip(delta.iter())
                         .map(|((w, s), d)| w.v_rel + s.stream * *d),
                 );
                 return Ok(());
@@ -685,12 +731,13 @@ mod tests {
             wet_top_up: 0.0,
         };
         let c = 0.5 * 1000.0 * 2.1 * 0.02 * 0.01;
-        let mut out = Vec::new();
+        let (mut out, mut delta) = (Vec::new(), Vec::new());
         est.correct_member(
             std::slice::from_ref(&wet),
             false,
             |_, v| v * (c * v.norm()),
             &mut out,
+            &mut delta,
         )
         .unwrap();
         let g = k.response(&wet.sample, &wet.centroid, &V3::x(), true).x;
@@ -705,8 +752,20 @@ mod tests {
         // A drag as strong as the flow (g c/ρ ≥ 1) has no fixed point: an error, not a value.
         let strong = 1000.0 / g * 1.5;
         assert!(
-            est.correct_member(&[wet], false, |_, v| v * (strong * v.norm()), &mut out)
-                .is_err()
+            est.correct_member(
+                std::slice::from_ref(&wet),
+                false,
+                |_, v| v * (strong * v.norm()),
+                &mut out,
+                &mut delta
+            )
+            .is_err()
         );
+        // `slowing` with the drags of the fixed point gives back its δ: the paper mode's
+        // diagnostic and the correction are one estimate.
+        let v = V3::new(expect, 0.0, 0.0);
+        let mut slow = Vec::new();
+        est.slowing(&[wet], false, &[v * (c * v.norm())], &mut slow);
+        assert!((slow[0] / (expect - 0.8) - 1.0).abs() < 1e-9, "{slow:?}");
     }
 }

@@ -307,6 +307,8 @@ fn undisturbed_estimate_raises_the_sampled_speed_and_keeps_reactions_exact() {
     assert!((t.mean_sampled_velocity().x - 1.0).abs() < 1e-15);
     // The drag is quadratic in the speed the law used.
     let u = t.mean_velocity().x;
+    // The correction is along the stream (x) by the estimated self-slowing.
+    assert!((u - 1.0 - t.mean_self_slowing()).abs() < 1e-12);
     assert!(
         u > 1.0 && (u * u / (1.0 + rise) - 1.0).abs() < 0.02,
         "u {u}"
@@ -323,6 +325,14 @@ fn undisturbed_estimate_raises_the_sampled_speed_and_keeps_reactions_exact() {
     ] {
         let (on, t, _) = run(extra, spreading);
         assert!(!on, "{extra}");
+        // Reported where a kernel is known (the paper's mode: the diagnostic of what the
+        // sample lacks, a little smaller there as the drag is), NaN where there is none.
+        let slowing = t.mean_self_slowing();
+        if extra.is_empty() {
+            assert!(slowing > 0.0 && slowing < u - 1.0, "{slowing}");
+        } else if extra == UNDISTURBED {
+            assert!(slowing.is_nan());
+        }
         assert!(
             (t.drag.x - closed_form).abs() < 1e-12 * closed_form,
             "{extra}"
@@ -352,4 +362,29 @@ fn undisturbed_estimate_needs_the_fluid_kernel() {
     let err = model.use_reaction_spreading(Some(&bad)).unwrap_err();
     assert!(err.contains("unusable reaction kernel"), "{err}");
     assert!(Case::parse(&format!("{CASE}\n[coupling]\nsampled_velocity = \"half\"")).is_err());
+}
+
+/// Where the linear estimate has no fixed point (a drag so large that the member's own
+/// reaction would stop the flow that brings it) the member keeps its sampled velocity for the
+/// window, and the fallback is counted for `summary.json`.
+#[test]
+fn undisturbed_estimate_without_a_fixed_point_falls_back_to_the_sample() {
+    let c = case(
+        "[coupling]\nsampled_velocity = \"undisturbed\"\n\
+         drag_coefficient = { attack_angle_deg = [0, 45], cd = [300, 300], reference = \"projected\" }",
+    );
+    let mut model = CouplingModel::new(&c, 0.01);
+    model
+        .use_reaction_spreading(Some(&wendland_spreading()))
+        .unwrap();
+    let (totals, reactions) = uniform_flow(&mut model);
+    let closed_form = 0.5 * 300.0 * 1000.0 * 0.05 * 0.2;
+    assert!(
+        (totals.drag.x / closed_form - 1.0).abs() < 1e-12,
+        "{}",
+        totals.drag.x
+    );
+    assert_eq!(model.estimate_fallbacks(), 1);
+    assert!(totals.mean_self_slowing().is_nan());
+    assert!((reactions + totals.drag).norm() <= 1e-12 * closed_form);
 }

@@ -115,6 +115,7 @@ impl Outputs {
                 "sampled_vx_m_s",
                 "sampled_vy_m_s",
                 "sampled_vz_m_s",
+                "self_slowing_m_s",
             ]
             .map(String::from),
         );
@@ -226,6 +227,7 @@ impl Outputs {
                 Cell::Num(vs.x),
                 Cell::Num(vs.y),
                 Cell::Num(vs.z),
+                Cell::Num(t.mean_self_slowing()),
             ];
             self.forces
                 .row(&cells)

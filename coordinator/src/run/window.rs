@@ -236,6 +236,7 @@ pub(super) fn step_all(
                 })?;
             coupling_w += c1.elapsed().as_secs_f64();
             ledger.timings.coupling += coupling_w;
+            note_estimate_fallbacks(&model, n, ledger);
         }
         if protocol::fault::armed(&faults, protocol::fault::FaultKind::LoadNan, n)
             && let Some(l) = buffers.loads.first_mut()
@@ -532,4 +533,22 @@ fn coupling_row(time_s: f64, b: &Buffers, totals: &[MemberTotals], ledger: &Ledg
         reaction_sent: sum_reactions(&b.reactions),
         reaction_applied: applied_reaction(ledger).unwrap_or(V3::repeat(f64::NAN)),
     }
+}
+
+/// Where the undisturbed-velocity estimate had no fixed point the member's drag used its sampled
+/// velocity: the count goes to `summary.json` `counts`, the first time to its warnings.
+fn note_estimate_fallbacks(model: &CouplingModel, step: u64, ledger: &mut Ledger) {
+    const KEY: &str = "coupling.estimate_fallbacks";
+    let n = model.estimate_fallbacks();
+    if n == 0 {
+        return;
+    }
+    if !ledger.counts.contains_key(KEY) {
+        ledger.warnings.push(format!(
+            "from step {step} on, the undisturbed-velocity estimate had no fixed point for some \
+             member in some windows (counts.{KEY} member-windows); there the drag used the \
+             sampled velocity (docs/coupling.md, Limits)"
+        ));
+    }
+    let _ = ledger.counts.insert(KEY.to_string(), n);
 }
