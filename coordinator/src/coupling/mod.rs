@@ -38,7 +38,7 @@ pub struct MemberTotals {
     /// Sum of the sampled fluid velocities of the wet sub-members, m/s.
     pub sampled_velocity_sum: V3,
     /// Sum over the wet sub-members of the speed the member's own reactions take from their
-    /// samples by the linear estimate (`self_induced.rs`), m/s; NaN where the fluid declared
+    /// samples by the linear estimate ([`self_induced`]), m/s; NaN where the fluid declared
     /// no kernel.
     pub self_slowing_sum: f64,
     /// Number of wet sub-members.
@@ -373,7 +373,7 @@ impl CouplingModel {
     /// where the fluid finds no particle around the centroid; buoyancy has no reaction because
     /// the unresolved fluid does not see the member's volume) and adds the per-member totals.
     /// With `coupling.sampled_velocity = "undisturbed"` the drag law uses the sampled velocity
-    /// less the member's own disturbance (`self_induced.rs`); the reactions stay −drag.
+    /// less the member's own disturbance ([`self_induced`]); the reactions stay −drag.
     pub fn evaluate(
         &mut self,
         samples: &[Sample],
@@ -488,7 +488,7 @@ impl CouplingModel {
         Ok(())
     }
 
-    /// Estimates each wet sub-member's self-slowing, member by member (`self_induced.rs`),
+    /// Estimates each wet sub-member's self-slowing, member by member ([`self_induced`]),
     /// and under `"undisturbed"` replaces its sampled relative velocity by the undisturbed
     /// estimate; nothing without a kernel.
     fn estimate_wet(&mut self) {
