@@ -32,13 +32,16 @@ struct Deficits {
     predicted: f64,
 }
 
-/// Runs the towed member in one mode.
-fn towed(mode: &str) -> Deficits {
-    let out = Scratch::new(&format!("towed_{mode}"));
+/// Runs the towed member in one mode at the particle diameter `d_m`.
+fn towed(mode: &str, d_m: f64) -> Deficits {
+    let out = Scratch::new(&format!("towed_{mode}_{d_m}"));
     let o = run_case(
         &case("towed_thin_member"),
         out.path(),
-        &[&format!("coupling.sampled_velocity=\"{mode}\"")],
+        &[
+            &format!("coupling.sampled_velocity=\"{mode}\""),
+            &format!("fluid.particle_diameter_m={d_m}"),
+        ],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The bookkeeping stays exact in either mode (Σ reactions applied = −Σ drag).
@@ -70,7 +73,7 @@ fn towed(mode: &str) -> Deficits {
 /// travelled (docs/coupling.md, "Limits").
 #[test]
 fn towed_member_sees_the_tow_speed_better_with_the_undisturbed_estimate() {
-    let paper = towed("paper");
+    let paper = towed("paper", 0.01);
     assert_eq!(
         paper.used, paper.sampled,
         "the paper's form uses the sample"
@@ -82,7 +85,7 @@ fn towed_member_sees_the_tow_speed_better_with_the_undisturbed_estimate() {
         paper.predicted,
         paper.sampled
     );
-    let corrected = towed("undisturbed");
+    let corrected = towed("undisturbed", 0.01);
     assert!(
         corrected.used < 0.065 && corrected.used < 0.65 * paper.sampled,
         "corrected deficit {} (paper {})",
@@ -90,6 +93,30 @@ fn towed_member_sees_the_tow_speed_better_with_the_undisturbed_estimate() {
         paper.sampled
     );
     assert!(corrected.sampled > corrected.used);
+}
+
+/// TOWING TANK at d = 14 mm (D/d = 0.36, 6 500 particles), where the fluid's response to the
+/// member's reactions is still close to linear: the estimate predicts the paper mode's deficit
+/// (6.9 %) to 0.4 % of the tow speed and the corrected deficit is 1.1 % (measured 2026-12-22).
+/// Bounds: the paper's deficit above 5 %, the prediction within 1 % of the tow speed, the
+/// corrected deficit within issue #16's 3 %. (At d = 10 mm above and 7 mm the response is
+/// stronger than linear and the 3 % are not met: docs/coupling.md, "Resolution".)
+#[test]
+fn towed_member_at_coarse_resolution_sees_the_tow_speed_within_3_percent() {
+    let paper = towed("paper", 0.014);
+    assert!(paper.sampled > 0.05, "paper deficit {}", paper.sampled);
+    assert!(
+        (paper.predicted - paper.sampled).abs() < 0.01,
+        "predicted {} against the measured {}",
+        paper.predicted,
+        paper.sampled
+    );
+    let corrected = towed("undisturbed", 0.014);
+    assert!(
+        corrected.used.abs() < 0.03,
+        "corrected deficit {}",
+        corrected.used
+    );
 }
 
 /// A prescribed flow is not changed by the reactions: it declares no kernel (protocol minor 1),
