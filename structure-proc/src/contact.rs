@@ -21,9 +21,9 @@
 //!   sphere overlaps initially (a post standing on the floor) are exempt until it separates once.
 //!   Elements sharing a node never interact.
 
+use crate::element::rotation::skew;
 use crate::model::{Model, State};
 use crate::params::ContactParams;
-use crate::rotation::skew;
 use crate::setup::ContactWall;
 use nalgebra::{Matrix3, SMatrix, Vector3};
 use std::collections::{BTreeSet, HashSet};

@@ -39,34 +39,41 @@
 //! Dependencies: nalgebra for the 12 x 12 element algebra and small dense eigenproblems, faer for the
 //! sparse global system (supernodal/simplicial Cholesky with the symbolic analysis reused while the
 //! topology is unchanged), rayon for element-parallel loops, serde/toml for the setup structs.
+//!
+//! ## Where things are
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`structure`] | [`Structure`]: the model, its state and the Newmark step in the order of `structure-asigauss.md` §2.7 |
+//! | [`setup`], [`params`], [`error`] | what a structure is made of (plain data, validated), the numerical parameters with their sources, the typed errors |
+//! | [`model`] | nodes, elements and members built from a setup; the mutable state |
+//! | [`element`] | the Timoshenko element with one integration point, the ASI-Gauss placement, the co-rotational increment, section constants, finite rotations |
+//! | [`material`] | plastic hinges (yield function, D_ep, return) and fracture (eq. (17), node splitting) |
+//! | [`integration`] | Newmark coefficients (eq. (14)), the state update, time-step limits, sub-stepping, energy and health checks |
+//! | [`solve`] | element matrices and global assembly, the sparse Cholesky system, statics and collapse search, modal and buckling analysis |
+//! | [`contact`] | penalty-sphere contact, member–member and member–wall |
+//! | [`loads`] | point loads at (element, xi) by eqs. (22)–(23), prescribed load histories, self-weight |
+//! | [`views`] | plain-data views for the coupling and the outputs: segments, elements, events, statistics |
 
 #![warn(missing_docs)]
 
-pub mod assembly;
-pub mod balance;
 pub mod contact;
 pub mod element;
 pub mod error;
-pub mod fracture;
-pub mod kinematics;
+pub mod integration;
 pub mod loads;
-pub mod modal;
+pub mod material;
 pub mod model;
-pub mod newmark;
 pub mod params;
-pub mod plasticity;
-pub mod rotation;
-pub mod section;
 pub mod setup;
-pub mod sparse_system;
-pub mod statics;
+pub mod solve;
 pub mod structure;
-pub mod substep;
-pub mod time_step;
 pub mod views;
 
 pub use element::asi_gauss::HingeEnd;
 pub use error::StructureError;
+pub use integration::substep::WindowStats;
+pub use integration::time_step::TimeStepLimits;
 pub use params::{
     AsiGaussParams, CollapseSearchParams, ContactParams, RayleighDamping, StaticSolveParams,
 };
@@ -74,10 +81,8 @@ pub use setup::{
     ContactWall, FractureCriticalValues, LoadHistory, Material, MemberDef, PointLoad,
     PrescribedLoad, RectSection, StructureSetup, Support,
 };
-pub use statics::{CollapseReport, HingeEvent, StaticReport};
+pub use solve::statics::{CollapseReport, HingeEvent, StaticReport};
 pub use structure::Structure;
-pub use substep::WindowStats;
-pub use time_step::TimeStepLimits;
 pub use views::{
     ElementView, Energies, FractureEvent, Segment, SplitBalance, StepStats, StructureEvent,
 };

@@ -277,7 +277,7 @@ impl StructureSolver for AsiGaussParticipant {
             })
             .collect();
         // A window whose step would rotate a node by more than the limit is advanced in halved
-        // steps (up to 1/64 of the window; structure-proc/src/substep.rs).
+        // steps (up to 1/64 of the window; structure-proc/src/integration/substep.rs).
         let window_stats = self
             .structure
             .step_subdivided(window.dt_s, &loads, 6)

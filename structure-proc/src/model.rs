@@ -8,9 +8,9 @@
 
 use crate::element::asi_gauss::{HingeEnd, Role, integration_point};
 use crate::element::corotational::frame_from_axis;
+use crate::element::section::SectionProps;
 use crate::error::{StructureError, setup_error};
-use crate::plasticity::YieldSurface;
-use crate::section::SectionProps;
+use crate::material::plasticity::YieldSurface;
 use crate::setup::{FractureCriticalValues, StructureSetup};
 use nalgebra::{Matrix3, Vector3};
 

@@ -62,7 +62,7 @@ pub struct AsiGaussParams {
     /// contact forces are internal to E). Newmark (4/9, 5/6), plasticity, fracture (released forces) and
     /// the contact dashpots only remove energy, so the left side stays <= 0 except for the penalty's
     /// activation lag: a contact detected at penetration delta_0 <= v_n dt starts with the energy
-    /// 1/2 k_n delta_0^2 <= KE_impact (dt / dt_c)^2 (dt_c = delta_max / v_d, [`crate::time_step`]), i.e. up
+    /// 1/2 k_n delta_0^2 <= KE_impact (dt / dt_c)^2 (dt_c = delta_max / v_d, [`crate::integration::time_step`]), i.e. up
     /// to the impact energy per impact at the contact step limit (measured 0.98 at dt = dt_c, theory
     /// 0.98: tests/stability.rs `contact_drop_time_step_stress_quarter_to_eight_times_contact_limit`),
     /// removed again by the restitution dashpot within the contact. Default 1.0; a single-step excess
@@ -170,7 +170,7 @@ pub struct ContactParams {
     /// (`benches/feature_cost.rs`, row "exemption gap 0"), none with 0.5.
     pub exemption_gap_over_radius: f64,
     /// Largest accepted time step as a multiple of the contact step limit delta_max / v_d
-    /// ([`crate::time_step`]: the step in which a sphere at the design velocity penetrates the allowed
+    /// ([`crate::integration::time_step`]: the step in which a sphere at the design velocity penetrates the allowed
     /// depth before the contact is detected). A larger dt is refused with
     /// [`crate::StructureError::TimeStepTooLarge`]. Default 1.0: at dt_c the penalty's activation lag
     /// already adds up to the impact energy for one contact step and the penetration reaches 1.4

@@ -3,21 +3,21 @@
 //! geometry update -> R -> hinge checks -> fracture checks -> node splitting -> contact detection for the
 //! next step).
 
-use crate::assembly::{
-    ElementMatrices, assemble_internal_force, compute_element_matrices, element_matvec_add,
-};
 use crate::contact::ContactSystem;
 use crate::element::asi_gauss::forces_at;
 use crate::error::StructureError;
-use crate::fracture::{fracture_end, fracture_index, split_element};
-use crate::kinematics::{UpdateScratch, advance};
+use crate::integration::kinematics::{UpdateScratch, advance};
+use crate::integration::newmark::NewmarkCoefficients;
+use crate::integration::time_step;
 use crate::loads::{add_gravity, add_point_force, add_prescribed, member_point};
+use crate::material::fracture::{fracture_end, fracture_index, split_element};
 use crate::model::{Model, State, rotational_inertia_blocks};
-use crate::newmark::NewmarkCoefficients;
 use crate::params::AsiGaussParams;
 use crate::setup::{PointLoad, PrescribedLoad, StructureSetup};
-use crate::sparse_system::SparseSystem;
-use crate::time_step;
+use crate::solve::assembly::{
+    ElementMatrices, assemble_internal_force, compute_element_matrices, element_matvec_add,
+};
+use crate::solve::sparse_system::SparseSystem;
 use crate::views::{ElementView, FractureEvent, Segment, SplitBalance, StepStats, StructureEvent};
 use nalgebra::{Matrix3, Vector3};
 use std::collections::{BTreeSet, HashMap};
@@ -55,7 +55,7 @@ pub struct Structure {
     pub(crate) contact: Option<ContactSystem>,
     /// Contact forces of the current state (6 per node; empty without contact).
     f_contact: Vec<f64>,
-    /// Contact step limit delta_max / v_d, s ([`crate::time_step`]); `None` without contact.
+    /// Contact step limit delta_max / v_d, s ([`crate::integration::time_step`]); `None` without contact.
     contact_dt_s: Option<f64>,
     pub(crate) external_work_j: f64,
     pub(crate) absolute_work_j: f64,

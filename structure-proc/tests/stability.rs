@@ -200,7 +200,7 @@ fn drop_piece(factor: f64, allow: f64, t_end: f64) -> Result<(f64, f64, f64, f64
 ///   values.
 /// * With the refusal raised (to show what the limit protects against): the explicit detection lets the
 ///   piece penetrate 0.99 v dt = 0.99 (dt / dt_c) delta_max before the penalty acts, so the contact
-///   starts with the spurious energy 1/2 k (v dt)^2 = KE_impact (dt / dt_c)^2 (module `time_step`). The
+///   starts with the spurious energy 1/2 k (v dt)^2 = KE_impact (dt / dt_c)^2 (module `integration::time_step`). The
 ///   measured peak energy-balance ratio must match (0.99 dt / dt_c)^2 (relative to E0 = KE_impact plus
 ///   the gravity work) within 10 % + 0.01 absolute (the undamped share of the first contact step), the
 ///   penetration must stay below (dt / dt_c + 1) delta_max (undetected part + the designed penetration),

@@ -9,7 +9,7 @@
 //! transverse translations: gamma_xz = -(N1 theta_d,y1 + N2 theta_d,y2), etc.), so the tangent
 //! l B^T D B is consistent with them.
 
-use crate::rotation::log_map;
+use crate::element::rotation::log_map;
 use nalgebra::{Matrix3, Vector3};
 
 /// New element axes and length, and what the generalized strain increment of a step is made of.
@@ -87,7 +87,7 @@ pub fn corotational_increment(
         let w = ez_old.cross(&ez);
         let ang = w.norm().atan2(ez_old.dot(&ez));
         let rot = if w.norm() > 0.0 {
-            crate::rotation::exp_map(&(w.normalize() * ang))
+            crate::element::rotation::exp_map(&(w.normalize() * ang))
         } else {
             Matrix3::identity()
         };
@@ -133,7 +133,7 @@ pub fn linear_increment(du: &[f64; 12], frame: &Matrix3<f64>, length: f64) -> Fr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rotation::exp_map;
+    use crate::element::rotation::exp_map;
 
     fn setup() -> (Vector3<f64>, Vector3<f64>, Matrix3<f64>) {
         let x1 = Vector3::new(0.1, -0.2, 0.3);

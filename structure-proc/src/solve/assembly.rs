@@ -5,8 +5,8 @@
 use crate::element::timoshenko::{
     Mat6, Mat12, Vec12, local_internal_force, local_stiffness, to_global_matrix, to_global_vector,
 };
+use crate::material::plasticity::elasto_plastic_d;
 use crate::model::{Model, State};
-use crate::plasticity::elasto_plastic_d;
 use rayon::prelude::*;
 
 /// Per-element matrices in global axes, reused between steps.

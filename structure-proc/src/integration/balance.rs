@@ -3,9 +3,9 @@
 //! with the limit named, or stopped at the step where it fails").
 
 use crate::error::StructureError;
+use crate::integration::time_step::{self, TimeStepLimits};
 use crate::model::rotational_inertia_blocks;
 use crate::structure::Structure;
-use crate::time_step::{self, TimeStepLimits};
 use crate::views::Energies;
 use nalgebra::Vector3;
 use std::collections::BTreeSet;
@@ -105,7 +105,7 @@ impl Structure {
         self.totals().2
     }
 
-    /// Time-step limits of the current model ([`crate::time_step`]): the highest element frequency
+    /// Time-step limits of the current model ([`crate::integration::time_step`]): the highest element frequency
     /// (element eigenvalue inequality) and, with contact, the contact step delta_max / v_d. One 12 x 12
     /// eigenproblem per element: call it once (setup), not every step.
     pub fn time_step_limits(&self) -> TimeStepLimits {

@@ -7,11 +7,11 @@
 //! The static load of factor lambda is: self-weight (full) + lambda * (sum of the prescribed loads' force
 //! vectors, their time histories ignored). Contact and fracture are not evaluated in the static solver.
 
-use crate::assembly::{assemble_internal_force, compute_element_matrices};
 use crate::error::StructureError;
-use crate::kinematics::{advance, refresh_integration_points};
+use crate::integration::kinematics::{advance, refresh_integration_points};
 use crate::loads::{add_gravity, add_prescribed};
 use crate::params::{CollapseSearchParams, StaticSolveParams};
+use crate::solve::assembly::{assemble_internal_force, compute_element_matrices};
 use crate::structure::Structure;
 
 /// Result of one static load level.
@@ -202,7 +202,7 @@ impl Structure {
     /// Solves K_t x = r in place with the element tangents `mats` (fixed DOFs: zero).
     fn tangent_solve(
         &mut self,
-        mats: &crate::assembly::ElementMatrices,
+        mats: &crate::solve::assembly::ElementMatrices,
         r: &mut [f64],
         load_factor: f64,
     ) -> Result<(), StructureError> {

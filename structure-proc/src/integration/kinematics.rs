@@ -5,10 +5,10 @@
 
 use crate::element::asi_gauss::{HingeEnd, forces_at, integration_point};
 use crate::element::corotational::{FrameUpdate, corotational_increment, linear_increment};
+use crate::element::rotation::{exp_map, orthonormalize};
+use crate::material::plasticity::{plastic_increment, plastic_multiplier_numerator};
 use crate::model::{ElementState, Model, State};
 use crate::params::AsiGaussParams;
-use crate::plasticity::{plastic_increment, plastic_multiplier_numerator};
-use crate::rotation::{exp_map, orthonormalize};
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 

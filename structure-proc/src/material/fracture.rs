@@ -112,7 +112,7 @@ fn release(model: &mut Model, state: &mut State, e: usize) {
     model.elements[e].fractured = true;
     let member = model.elements[e].member;
     model.members[member].fractured = true;
-    crate::kinematics::refresh_integration_points(model, state);
+    crate::integration::kinematics::refresh_integration_points(model, state);
 }
 
 #[cfg(test)]
