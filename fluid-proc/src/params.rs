@@ -128,7 +128,9 @@ pub struct IsphParams {
     /// ν = 1e-6 m²/s makes it negligible at d = 5 mm, so a case may skip it).
     pub viscous: bool,
     /// Use the renormalised gradient m_i⁻¹ Σ V (p_j − p_i)∇W_ij instead of paper eq. (8)
-    /// (fluid-isph.md §2.2). Default false: the paper writes eq. (8).
+    /// (fluid-isph.md §2.2). Default true (`docs/isph.md` §2.2: with eq. (8) the still water
+    /// column is unstable; the renormalised gradient keeps it at rest); false is the paper's
+    /// eq. (8).
     pub corrected_gradient: bool,
     /// The renormalisation of `corrected_gradient` is applied only where λ_i exceeds this;
     /// below, m_i is too ill-conditioned and m_i⁻¹ would amplify noise (fluid-isph.md §2.2
