@@ -61,6 +61,7 @@ fn receive_step<T: Record>(
     }
 }
 
+/// The step report of `role` for window `step`, if it has come.
 fn take_done(fleet: &mut Fleet, role: Role, step: u64) -> Option<Done> {
     fleet.take(role, |m| match m {
         Up::Done(d) if d.step == step => Some(d.clone()),
@@ -68,7 +69,7 @@ fn take_done(fleet: &mut Fleet, role: Role, step: u64) -> Option<Done> {
     })
 }
 
-/// Runs every window of the case.
+/// Runs every window of the case: the serial staggered scheme, one window after the other.
 pub(super) fn step_all(
     loaded: &LoadedCase,
     options: &RunOptions,
@@ -78,196 +79,356 @@ pub(super) fn step_all(
     started: Started,
     drag_source: &mut String,
 ) -> Result<(), Stop> {
-    let case = &loaded.case;
-    let n_steps = case.n_steps();
-    let dt = case.run.dt_s;
-    let timeout = Duration::from_secs_f64(case.run.step_timeout_s);
-    let has_fluid = fleet.fluid.is_some();
-    let has_structure = fleet.structure.is_some();
-    let coupled = has_fluid && has_structure;
-    let d = case.fluid.as_ref().map_or(1.0, |f| f.particle_diameter_m);
-    let mut model = CouplingModel::new(case, d);
-    if coupled {
-        model
-            .use_reaction_spreading(started.reaction_spreading.as_ref())
-            .map_err(|reason| Stop {
-                who: fleet.label(Role::Fluid),
-                reason,
-                interrupted: false,
-            })?;
-    }
-    *drag_source = model.drag_coefficient_source().to_string();
-    let member_names: Vec<String> = case.members.iter().map(|m| m.name.clone()).collect();
-    let mut out = Outputs::create(&options.out_dir, member_names, started.probe_names)
-        .map_err(Stop::coordinator)?;
-    for r in &case.output.references {
-        // checked before the run started (`prepare`)
-        if let Ok(points) = crate::output::reference::load(&loaded.dir, r) {
-            out.add_reference(
-                &r.probe,
-                &r.label,
-                points,
-                crate::output::reference::Window::of(r),
-            );
+    let mut s = Scheme::open(loaded, options, run, fleet, ledger, started, drag_source)?;
+    for n in 0..s.n_steps {
+        let mut w = s.begin(n);
+        s.receive_segments(fleet, ledger, &w)?; // 1
+        s.clear_window();
+        if s.coupled {
+            s.plan_points(fleet, &mut w)?; // 2
+            s.sample_fluid(fleet, &w)?; // 3-4
+            s.evaluate_loads(fleet, ledger, &mut w)?; // 5
         }
+        s.inject_load_fault(n);
+        s.send_loads_and_reactions(fleet, &w)?; // 6, then 7 in the solvers
+        let reports = s.collect_reports(fleet, ledger, &w)?; // 8
+        momentum(ledger, &s.totals, &s.buffers.reactions);
+        let output_s = s.write_outputs(fleet, ledger, &w, &reports.probes)?; // 8
+        s.close_window(ledger, &w, &reports, output_s);
     }
-    out.probe_row(0.0, &started.initial_probes)
-        .and_then(|()| out.flush())
-        .map_err(Stop::coordinator)?;
-    let every = started.snapshot_every;
-    let due = |completed: u64| protocol::control::snapshot_due(completed, every, n_steps);
-    let mut buffers = Buffers::default();
-    let images = Images::of(loaded);
-    if due(0) {
-        let t = Instant::now();
-        snapshots(fleet, run, 0, &mut out, &mut buffers, timeout)?;
-        images
-            .draw(0, &out.dir, &buffers)
+    s.finish(loaded, ledger)
+}
+
+/// What the window loop carries from one window to the next.
+struct Scheme<'a> {
+    run: &'a RunId,
+    n_steps: u64,
+    dt: f64,
+    timeout: Duration,
+    has_fluid: bool,
+    has_structure: bool,
+    coupled: bool,
+    model: CouplingModel,
+    out: Outputs,
+    buffers: Buffers,
+    images: Images,
+    progress: Progress,
+    /// Drag and buoyancy per member in the current window.
+    totals: Vec<MemberTotals>,
+    /// The structure's topology epoch last seen.
+    epoch: u64,
+    /// Most sample points in one window.
+    max_subs: usize,
+    /// Faults injected for the tests (`protocol::fault`).
+    faults: Vec<(protocol::fault::FaultKind, u64)>,
+    /// A snapshot every this many windows (0 = never).
+    snapshot_every: u64,
+}
+
+/// One window: its index, clock and header.
+struct Window {
+    n: u64,
+    t_n: f64,
+    start: Instant,
+    header: StepHeader,
+    /// Seconds the coupling model took in this window.
+    coupling_s: f64,
+}
+
+/// What the participants reported at the end of a window.
+struct Reports {
+    /// Probe values at t_n+1, fluid's first.
+    probes: Vec<f64>,
+    /// Advance plus report seconds of the fluid (0) and the structure (1).
+    advance: [f64; 2],
+    /// Seconds the fluid spent sampling.
+    fluid_sample_s: f64,
+}
+
+impl<'a> Scheme<'a> {
+    /// Before window 0: the coupling model, the output files, the initial probes and snapshot.
+    fn open(
+        loaded: &LoadedCase,
+        options: &RunOptions,
+        run: &'a RunId,
+        fleet: &mut Fleet,
+        ledger: &mut Ledger,
+        started: Started,
+        drag_source: &mut String,
+    ) -> Result<Scheme<'a>, Stop> {
+        let case = &loaded.case;
+        let n_steps = case.n_steps();
+        let dt = case.run.dt_s;
+        let timeout = Duration::from_secs_f64(case.run.step_timeout_s);
+        let has_fluid = fleet.fluid.is_some();
+        let has_structure = fleet.structure.is_some();
+        let coupled = has_fluid && has_structure;
+        let d = case.fluid.as_ref().map_or(1.0, |f| f.particle_diameter_m);
+        let mut model = CouplingModel::new(case, d);
+        if coupled {
+            model
+                .use_reaction_spreading(started.reaction_spreading.as_ref())
+                .map_err(|reason| Stop {
+                    who: fleet.label(Role::Fluid),
+                    reason,
+                    interrupted: false,
+                })?;
+        }
+        *drag_source = model.drag_coefficient_source().to_string();
+        let member_names: Vec<String> = case.members.iter().map(|m| m.name.clone()).collect();
+        let mut out = Outputs::create(&options.out_dir, member_names, started.probe_names)
             .map_err(Stop::coordinator)?;
-        ledger.timings.output += t.elapsed().as_secs_f64();
+        for r in &case.output.references {
+            // checked before the run started (`prepare`)
+            if let Ok(points) = crate::output::reference::load(&loaded.dir, r) {
+                out.add_reference(
+                    &r.probe,
+                    &r.label,
+                    points,
+                    crate::output::reference::Window::of(r),
+                );
+            }
+        }
+        out.probe_row(0.0, &started.initial_probes)
+            .and_then(|()| out.flush())
+            .map_err(Stop::coordinator)?;
+        let mut buffers = Buffers::default();
+        let images = Images::of(loaded);
+        let every = started.snapshot_every;
+        if protocol::control::snapshot_due(0, every, n_steps) {
+            let t = Instant::now();
+            snapshots(fleet, run, 0, &mut out, &mut buffers, timeout)?;
+            images
+                .draw(0, &out.dir, &buffers)
+                .map_err(Stop::coordinator)?;
+            ledger.timings.output += t.elapsed().as_secs_f64();
+        }
+        let progress = Progress::new(n_steps, options.quiet);
+        let totals = vec![MemberTotals::default(); case.members.len()];
+        let faults = protocol::fault::requested();
+        Ok(Scheme {
+            run,
+            n_steps,
+            dt,
+            timeout,
+            has_fluid,
+            has_structure,
+            coupled,
+            model,
+            out,
+            buffers,
+            images,
+            progress,
+            totals,
+            epoch: 0,
+            max_subs: 0,
+            faults,
+            snapshot_every: every,
+        })
     }
-    let mut progress = Progress::new(n_steps, options.quiet);
-    let mut totals = vec![MemberTotals::default(); case.members.len()];
-    let mut epoch = 0_u64;
-    let mut max_subs = 0_usize;
-    let faults = protocol::fault::requested();
-    for n in 0..n_steps {
-        let t_n = n as f64 * dt;
-        let window_start = Instant::now();
+
+    /// Start of window n: its clock and the header of what the coordinator sends in it.
+    fn begin(&self, n: u64) -> Window {
+        let t_n = n as f64 * self.dt;
+        let start = Instant::now();
         let header = StepHeader {
-            run_tag: run.tag(),
+            run_tag: self.run.tag(),
             step: n,
             time_s: t_n,
-            dt_s: dt,
-            topology_epoch: epoch,
+            dt_s: self.dt,
+            topology_epoch: self.epoch,
             n_items: 0,
         };
-        // 1: segments at t_n
-        if has_structure {
-            let label = fleet.label(Role::Structure);
-            let h = fleet.wait("its element segments", &[Role::Structure], timeout, |f| {
+        Window {
+            n,
+            t_n,
+            start,
+            header,
+            coupling_s: 0.0,
+        }
+    }
+
+    /// Step 1, S -> C: the structure reports its element segments at t_n.
+    fn receive_segments(
+        &mut self,
+        fleet: &mut Fleet,
+        ledger: &mut Ledger,
+        w: &Window,
+    ) -> Result<(), Stop> {
+        if !self.has_structure {
+            return Ok(());
+        }
+        let n = w.n;
+        let label = fleet.label(Role::Structure);
+        let h = fleet.wait(
+            "its element segments",
+            &[Role::Structure],
+            self.timeout,
+            |f| {
                 let s = f.structure.as_ref().expect("structure present");
                 receive_step(
                     &s.link.segments,
-                    &mut buffers.segments,
-                    run,
+                    &mut self.buffers.segments,
+                    self.run,
                     n,
                     label.clone(),
                 )
+            },
+        )?;
+        if h.topology_epoch != self.epoch {
+            ledger.events.push(EventRecord {
+                kind: "topology".into(),
+                source: "structure".into(),
+                step: n,
+                time_s: w.t_n,
+                member: String::new(),
+                position_m: [0.0; 3],
+                detail: format!(
+                    "epoch {} -> {}, {} elements",
+                    self.epoch,
+                    h.topology_epoch,
+                    self.buffers.segments.len()
+                ),
+            });
+            self.epoch = h.topology_epoch;
+        }
+        let _ = ledger
+            .counts
+            .insert("elements".into(), self.buffers.segments.len() as u64);
+        Ok(())
+    }
+
+    /// Clears the window's member totals, loads and reactions.
+    fn clear_window(&mut self) {
+        self.totals
+            .iter_mut()
+            .for_each(|t| *t = MemberTotals::default());
+        self.buffers.loads.clear();
+        self.buffers.reactions.clear();
+    }
+
+    /// Step 2, C: the coupling model plans sub-members and their upstream sample points.
+    fn plan_points(&mut self, fleet: &mut Fleet, w: &mut Window) -> Result<(), Stop> {
+        let c0 = Instant::now();
+        self.model
+            .plan(&self.buffers.segments, &mut self.buffers.points)
+            .map_err(|e| Stop {
+                who: fleet.label(Role::Structure),
+                reason: e.to_string(),
+                interrupted: false,
             })?;
-            if h.topology_epoch != epoch {
-                ledger.events.push(EventRecord {
-                    kind: "topology".into(),
-                    source: "structure".into(),
-                    step: n,
-                    time_s: t_n,
-                    member: String::new(),
-                    position_m: [0.0; 3],
-                    detail: format!(
-                        "epoch {epoch} -> {}, {} elements",
-                        h.topology_epoch,
-                        buffers.segments.len()
-                    ),
-                });
-                epoch = h.topology_epoch;
-            }
-            let _ = ledger
-                .counts
-                .insert("elements".into(), buffers.segments.len() as u64);
+        w.coupling_s += c0.elapsed().as_secs_f64();
+        self.max_subs = self.max_subs.max(self.buffers.points.len());
+        Ok(())
+    }
+
+    /// Steps 3-4, C -> F -> C: the fluid samples velocity and λ_min at the points (state t_n).
+    fn sample_fluid(&mut self, fleet: &mut Fleet, w: &Window) -> Result<(), Stop> {
+        if self.buffers.points.is_empty() {
+            return Ok(());
         }
-        // 2-5: coupling model and fluid samples
-        totals.iter_mut().for_each(|t| *t = MemberTotals::default());
-        buffers.loads.clear();
-        buffers.reactions.clear();
-        let mut coupling_w = 0.0;
-        if coupled {
-            let c0 = Instant::now();
-            model
-                .plan(&buffers.segments, &mut buffers.points)
-                .map_err(|e| Stop {
-                    who: fleet.label(Role::Structure),
-                    reason: e.to_string(),
-                    interrupted: false,
-                })?;
-            coupling_w += c0.elapsed().as_secs_f64();
-            max_subs = max_subs.max(buffers.points.len());
-            if !buffers.points.is_empty() {
-                let f = fleet.fluid.as_ref().expect("fluid present");
-                f.link
-                    .points
-                    .send(header, &buffers.points)
-                    .and_then(|()| f.link.common.bell.ring())
-                    .map_err(|e| Stop::coordinator(format!("sending sample points: {e}")))?;
-                let label = fleet.label(Role::Fluid);
-                let _ = fleet.wait("its samples", &[Role::Fluid], timeout, |f| {
-                    let fl = f.fluid.as_ref().expect("fluid present");
-                    receive_step(
-                        &fl.link.samples,
-                        &mut buffers.samples,
-                        run,
-                        n,
-                        label.clone(),
-                    )
-                })?;
-                if buffers.samples.len() != buffers.points.len() {
-                    return Err(Stop {
-                        who: fleet.label(Role::Fluid),
-                        reason: format!(
-                            "answered {} samples for {} points",
-                            buffers.samples.len(),
-                            buffers.points.len()
-                        ),
-                        interrupted: false,
-                    });
-                }
-            }
-            let c1 = Instant::now();
-            model
-                .evaluate(
-                    &buffers.samples,
-                    &mut buffers.loads,
-                    &mut buffers.reactions,
-                    &mut totals,
-                )
-                .map_err(|e| Stop {
-                    who: fleet.label(Role::Fluid),
-                    reason: e.to_string(),
-                    interrupted: false,
-                })?;
-            coupling_w += c1.elapsed().as_secs_f64();
-            ledger.timings.coupling += coupling_w;
-            note_estimate_fallbacks(&model, n, ledger);
+        let n = w.n;
+        let f = fleet.fluid.as_ref().expect("fluid present");
+        f.link
+            .points
+            .send(w.header, &self.buffers.points)
+            .and_then(|()| f.link.common.bell.ring())
+            .map_err(|e| Stop::coordinator(format!("sending sample points: {e}")))?;
+        let label = fleet.label(Role::Fluid);
+        let _ = fleet.wait("its samples", &[Role::Fluid], self.timeout, |f| {
+            let fl = f.fluid.as_ref().expect("fluid present");
+            receive_step(
+                &fl.link.samples,
+                &mut self.buffers.samples,
+                self.run,
+                n,
+                label.clone(),
+            )
+        })?;
+        if self.buffers.samples.len() != self.buffers.points.len() {
+            return Err(Stop {
+                who: fleet.label(Role::Fluid),
+                reason: format!(
+                    "answered {} samples for {} points",
+                    self.buffers.samples.len(),
+                    self.buffers.points.len()
+                ),
+                interrupted: false,
+            });
         }
-        if protocol::fault::armed(&faults, protocol::fault::FaultKind::LoadNan, n)
-            && let Some(l) = buffers.loads.first_mut()
+        Ok(())
+    }
+
+    /// Step 5, C: the coupling model evaluates drag and buoyancy per sub-member, giving the
+    /// loads and the reactions.
+    fn evaluate_loads(
+        &mut self,
+        fleet: &mut Fleet,
+        ledger: &mut Ledger,
+        w: &mut Window,
+    ) -> Result<(), Stop> {
+        let c1 = Instant::now();
+        let b = &mut self.buffers;
+        self.model
+            .evaluate(&b.samples, &mut b.loads, &mut b.reactions, &mut self.totals)
+            .map_err(|e| Stop {
+                who: fleet.label(Role::Fluid),
+                reason: e.to_string(),
+                interrupted: false,
+            })?;
+        w.coupling_s += c1.elapsed().as_secs_f64();
+        ledger.timings.coupling += w.coupling_s;
+        note_estimate_fallbacks(&self.model, w.n, ledger);
+        Ok(())
+    }
+
+    /// Fault hook of the tests: a NaN in the first load of window n (`protocol::fault`).
+    fn inject_load_fault(&mut self, n: u64) {
+        if protocol::fault::armed(&self.faults, protocol::fault::FaultKind::LoadNan, n)
+            && let Some(l) = self.buffers.loads.first_mut()
         {
             l.force_n[0] = f64::NAN;
         }
-        // 6: loads and reactions; both solvers advance at the same time
+    }
+
+    /// Step 6, C -> S loads and C -> F reactions; then both solvers advance t_n -> t_n+1 at
+    /// the same time (step 7).
+    fn send_loads_and_reactions(&self, fleet: &Fleet, w: &Window) -> Result<(), Stop> {
         if let Some(s) = &fleet.structure {
             s.link
                 .loads
-                .send(header, &buffers.loads)
+                .send(w.header, &self.buffers.loads)
                 .and_then(|()| s.link.common.bell.ring())
                 .map_err(|e| Stop::coordinator(format!("sending loads: {e}")))?;
         }
         if let Some(f) = &fleet.fluid {
             f.link
                 .reactions
-                .send(header, &buffers.reactions)
+                .send(w.header, &self.buffers.reactions)
                 .and_then(|()| f.link.common.bell.ring())
                 .map_err(|e| Stop::coordinator(format!("sending reactions: {e}")))?;
         }
-        // 8: reports and probes
-        let deadline = Instant::now() + timeout;
+        Ok(())
+    }
+
+    /// Step 8, F, S -> C: each solver's step report and its probe values at t_n+1.
+    fn collect_reports(
+        &self,
+        fleet: &mut Fleet,
+        ledger: &mut Ledger,
+        w: &Window,
+    ) -> Result<Reports, Stop> {
+        let n = w.n;
+        let run = self.run;
+        let deadline = Instant::now() + self.timeout;
         let remaining = || deadline.saturating_duration_since(Instant::now());
         let mut probes = Vec::new();
         let mut advance = [0.0_f64; 2];
         let mut fluid_sample_s = 0.0;
         for (slot, role) in [(0, Role::Fluid), (1, Role::Structure)] {
             let present = match role {
-                Role::Fluid => has_fluid,
-                Role::Structure => has_structure,
+                Role::Fluid => self.has_fluid,
+                Role::Structure => self.has_structure,
             };
             if !present {
                 continue;
@@ -303,44 +464,77 @@ pub(super) fn step_all(
             })?;
             probes.extend(values);
         }
-        momentum(ledger, &totals, &buffers.reactions);
-        // outputs
+        Ok(Reports {
+            probes,
+            advance,
+            fluid_sample_s,
+        })
+    }
+
+    /// Step 8, C: forces, coupling and probe rows, and the snapshots due; returns their seconds.
+    fn write_outputs(
+        &mut self,
+        fleet: &mut Fleet,
+        ledger: &mut Ledger,
+        w: &Window,
+        probes: &[f64],
+    ) -> Result<f64, Stop> {
+        let n = w.n;
         let o0 = Instant::now();
         let io = |e: String| Stop::coordinator(e);
-        if coupled {
-            out.force_rows(t_n, &totals).map_err(io)?;
-            out.coupling_row(&coupling_row(t_n, &buffers, &totals, ledger))
+        if self.coupled {
+            self.out.force_rows(w.t_n, &self.totals).map_err(io)?;
+            self.out
+                .coupling_row(&coupling_row(w.t_n, &self.buffers, &self.totals, ledger))
                 .map_err(io)?;
         }
-        let t_next = (n + 1) as f64 * dt;
-        out.probe_row(t_next, &probes).map_err(io)?;
-        out.flush().map_err(io)?;
-        if due(n + 1) {
-            snapshots(fleet, run, n + 1, &mut out, &mut buffers, timeout)?;
-            images.draw(n + 1, &out.dir, &buffers).map_err(io)?;
+        let t_next = (n + 1) as f64 * self.dt;
+        self.out.probe_row(t_next, probes).map_err(io)?;
+        self.out.flush().map_err(io)?;
+        if protocol::control::snapshot_due(n + 1, self.snapshot_every, self.n_steps) {
+            snapshots(
+                fleet,
+                self.run,
+                n + 1,
+                &mut self.out,
+                &mut self.buffers,
+                self.timeout,
+            )?;
+            self.images
+                .draw(n + 1, &self.out.dir, &self.buffers)
+                .map_err(io)?;
         }
         let output_s = o0.elapsed().as_secs_f64();
         ledger.timings.output += output_s;
+        Ok(output_s)
+    }
+
+    /// End of window n: the exchange time, the windows done, the progress.
+    fn close_window(&mut self, ledger: &mut Ledger, w: &Window, r: &Reports, output_s: f64) {
         // exchange: what the window cost beyond the coupling model, the outputs and the
         // solvers' critical path (sampling, then the slower of the two advances with their
         // reports)
-        let window_s = window_start.elapsed().as_secs_f64();
-        let critical = fluid_sample_s + advance[0].max(advance[1]);
-        ledger.timings.exchange += (window_s - coupling_w - output_s - critical).max(0.0);
-        ledger.steps = n + 1;
-        progress.update(n + 1, t_next);
+        let window_s = w.start.elapsed().as_secs_f64();
+        let critical = r.fluid_sample_s + r.advance[0].max(r.advance[1]);
+        ledger.timings.exchange += (window_s - w.coupling_s - output_s - critical).max(0.0);
+        ledger.steps = w.n + 1;
+        self.progress.update(w.n + 1, (w.n + 1) as f64 * self.dt);
     }
-    progress.finish();
-    let _ = ledger
-        .counts
-        .insert("sub_members_max".into(), max_subs as u64);
-    ledger.references = out.reference_comparisons();
-    if case.output.plots {
-        let t = Instant::now();
-        out.plots().map_err(Stop::coordinator)?;
-        ledger.timings.output += t.elapsed().as_secs_f64();
+
+    /// After the last window: the counts, the reference comparisons and the plots.
+    fn finish(self, loaded: &LoadedCase, ledger: &mut Ledger) -> Result<(), Stop> {
+        self.progress.finish();
+        let _ = ledger
+            .counts
+            .insert("sub_members_max".into(), self.max_subs as u64);
+        ledger.references = self.out.reference_comparisons();
+        if loaded.case.output.plots {
+            let t = Instant::now();
+            self.out.plots().map_err(Stop::coordinator)?;
+            ledger.timings.output += t.elapsed().as_secs_f64();
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 /// The side-view images the case asks for (`output.images_at_s`).
@@ -412,6 +606,7 @@ impl Images {
     }
 }
 
+/// The window's records: sent, received and snapshot.
 #[derive(Default)]
 struct Buffers {
     segments: Vec<protocol::wire::ElementSegment>,
@@ -488,6 +683,7 @@ fn record_report(ledger: &mut Ledger, role: &str, step: u64, done: &Done) {
     }
 }
 
+/// The sum of the reactions sent to the fluid.
 fn sum_reactions(reactions: &[protocol::wire::PointReaction]) -> V3 {
     reactions.iter().fold(V3::zeros(), |a, r| {
         a + V3::new(r.force_n[0], r.force_n[1], r.force_n[2])
@@ -524,6 +720,7 @@ fn applied_reaction(ledger: &Ledger) -> Option<V3> {
     Some(V3::new(get("x")?, get("y")?, get("z")?))
 }
 
+/// The `coupling.csv` row of the window.
 fn coupling_row(time_s: f64, b: &Buffers, totals: &[MemberTotals], ledger: &Ledger) -> CouplingRow {
     CouplingRow {
         time_s,
