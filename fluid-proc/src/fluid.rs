@@ -1,5 +1,5 @@
 //! The solver object: construction from a [`FluidSetup`] and the projection step
-//! (paper eqs. 3–5; step order of fluid-isph.md §2.7).
+//! (paper eqs. (3)–(5); step order of fluid-isph.md §2.7).
 
 use std::time::Instant;
 
@@ -321,7 +321,7 @@ impl Fluid {
         Ok(())
     }
 
-    /// Advances one step t_n → t_n+1 (paper eqs. 3–5). Point reactions set since the last
+    /// Advances one step t_n → t_n+1 (paper eqs. (3)–(5)). Point reactions set since the last
     /// step act in its predictor and are then cleared.
     pub fn step(&mut self, dt: f64) -> Result<StepStats, FluidError> {
         let step = self.step + 1;

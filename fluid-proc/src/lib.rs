@@ -11,7 +11,7 @@
 //!   polygons, contributing to density, moment matrix, PPE, gradient, divergence, viscosity
 //!   and point sampling; slip ratio.
 //! - Coupling services: [`Fluid::sample`] (velocity and λ_min at points, §5),
-//!   [`Fluid::set_point_reactions`] (eq. 24), resolved reference bodies with two force
+//!   [`Fluid::set_point_reactions`] (eq. (24)), resolved reference bodies with two force
 //!   estimators ([`Fluid::resolved_body_forces`], §6), probes.
 //!
 //! Where the defaults depart from the paper's literal formulas (renormalised pressure gradient,

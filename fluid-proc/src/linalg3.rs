@@ -1,4 +1,4 @@
-//! Small symmetric 3×3 algebra for moment matrices (paper eq. 10): closed-form eigenvalues
+//! Small symmetric 3×3 algebra for moment matrices (paper eq. (10)): closed-form eigenvalues
 //! (trigonometric method, Smith 1961, Commun. ACM 4:168) and inverse.
 
 /// Symmetric 3×3 matrix stored as [xx, yy, zz, xy, xz, yz].

@@ -99,7 +99,7 @@ pub struct IsphParams {
     /// we keep for either kernel so the scan does not depend on the kernel choice.
     pub scan_length_over_d: f64,
     /// Outward normal of the stage-2 scan (see [`SurfaceNormal`]). Default: Marrone et al.
-    /// 2010's kernel-gradient normal; the seed's ∇λ normal (eqs. 12–13) is available but lost
+    /// 2010's kernel-gradient normal; the seed's ∇λ normal (eqs. (12)–(13)) is available but lost
     /// the direction in the thin dam-break front in our runs (`docs/isph.md`).
     pub surface_normal: SurfaceNormal,
     /// Flag a stage-2 candidate as free surface also when the umbrella along the λ_min
@@ -167,7 +167,7 @@ pub struct IsphParams {
     /// paper is silent on partial support. Default 0: its literal eq. (24) (everything at the
     /// centroid whenever any particle is within r_e of it; only a centroid without any support
     /// hands its force to the sampling point). 0.9 (below the interior lattice sum, 0.98–1.0,
-    /// so a submerged centroid keeps eq. 24 exactly) lets the d = 5 mm paper case run through,
+    /// so a submerged centroid keeps eq. (24) exactly) lets the d = 5 mm paper case run through,
     /// but the share it hands to the sampling point slows the very fluid that is sampled: at
     /// d = 10 mm it lowers the 5.1 peak from 16.0 to 11.2 N (docs/paper-reproduction.md), so it
     /// is not the default until that self-influence is resolved.

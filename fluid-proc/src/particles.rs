@@ -24,7 +24,7 @@ pub(crate) struct Particles {
     pub free_surface: Vec<bool>,
     pub id: Vec<u64>,
     pub kind: Vec<ParticleKind>,
-    /// Force from point reactions (eq. 24) for the next predictor, N.
+    /// Force from point reactions (eq. (24)) for the next predictor, N.
     pub body_force: Vec<[f64; 3]>,
     /// Summation density ρ̂ of the last step, kg/m³ (normalised so the lattice gives ρ0).
     pub rho_hat: Vec<f64>,
@@ -83,7 +83,7 @@ pub struct ParticleView<'a> {
     pub velocities_m_s: &'a [[f64; 3]],
     /// Pressure of the last solve, Pa.
     pub pressure_pa: &'a [f64],
-    /// λ_min of the moment matrix (paper eq. 10) of the last step.
+    /// λ_min of the moment matrix (paper eq. (10)) of the last step.
     pub lambda_min: &'a [f64],
     /// Free-surface flag of the last step (Marrone et al. 2010).
     pub free_surface: &'a [bool],

@@ -9,10 +9,10 @@
 //! The paper does not say what eq. (24) does then. Dropping the reaction would break Newton's
 //! third law across the seam, and spreading it over the two or three particles of a toe that has
 //! just reached the centroid throws them back (at d = 5 mm in the paper's case 5.1, at 4–7 m/s:
-//! docs/isph.md). With `reaction_full_support` > 0 (opt-in: default 0, the literal eq. 24, because
+//! docs/isph.md). With `reaction_full_support` > 0 (opt-in: default 0, the literal eq. (24), because
 //! the share handed to the sampling point slows the fluid that is sampled; params docs), the
 //! centroid keeps the share Σ_j V_j W / `reaction_full_support` of the force
-//! (all of it at full support, where this is eq. 24 as written) and the rest is spread in the same
+//! (all of it at full support, where this is eq. (24) as written) and the rest is spread in the same
 //! way around the fallback point (the sampling point), where the fluid that produced the drag is;
 //! no particle then takes more than a fully supported kernel would give it. If the fallback point
 //! has no fluid, everything goes to the centroid; only if neither has fluid (which the drag model
@@ -81,7 +81,7 @@ impl Fluid {
             } else {
                 0.0
             };
-            // Share spread at the centroid: all of it at full support (eq. 24 as written),
+            // Share spread at the centroid: all of it at full support (eq. (24) as written),
             // Σ/full where the support is partial and the sampling point has fluid to take the
             // rest, all of it if the sampling point has none (Newton's third law first). With
             // full = 0 only a centroid without any support hands its force to the sampling point.
@@ -128,7 +128,7 @@ impl Fluid {
     }
 
     /// Adds `scale` · V_k W(c − x_k) · `f` to the body force of every reaction target k of `c`
-    /// (eq. 24 with `scale` = share / Σ_j V_j W), accumulating the applied sum.
+    /// (eq. (24) with `scale` = share / Σ_j V_j W), accumulating the applied sum.
     fn spread_reaction(
         &mut self,
         c: [f64; 3],

@@ -1,4 +1,4 @@
-//! Coupling services: point sampling (fluid-isph.md §5), point reactions (paper eq. 24),
+//! Coupling services: point sampling (fluid-isph.md §5), point reactions (paper eq. (24)),
 //! probes, particle ids, and the reported failures.
 
 mod common;
@@ -134,7 +134,7 @@ fn point_reactions_spread_sums_exactly_to_the_input() {
 /// centroid keeps the share Σ/`reaction_full_support` and the sampling point takes the rest, so
 /// the total is exact (1e-12) and no particle takes more than a fully supported centroid would
 /// give it (module docs of `reactions`; `reaction_full_support = 0.9`); with the default 0 (the
-/// paper's literal eq. 24) the whole force lands on the few top-layer particles near the centroid: measured
+/// paper's literal eq. (24)) the whole force lands on the few top-layer particles near the centroid: measured
 /// 2.5 times the largest full-support share per particle (bound 2: a thin toe of the dam break
 /// has even fewer particles in reach).
 #[test]

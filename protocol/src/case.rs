@@ -439,14 +439,14 @@ pub struct Coupling {
 #[serde(rename_all = "snake_case")]
 pub enum SampledVelocity {
     /// The velocity sampled at the upstream point, as eq. (19) is written: it includes the
-    /// slowing of the flow by the member's own reaction (eq. 24).
+    /// slowing of the flow by the member's own reaction (eq. (24)).
     Paper,
     /// The sampled velocity with the member's own reactions' disturbance removed (a linearised
     /// estimate; other members' wakes stay), docs/coupling.md.
     Undisturbed,
 }
 
-/// Where a sub-member's reaction −f_D is applied to the fluid (paper eq. 24 spreads it with
+/// Where a sub-member's reaction −f_D is applied to the fluid (paper eq. (24) spreads it with
 /// the kernel around a point).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -158,7 +158,7 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// Water, gravity and the paper's λ thresholds (eq. 20).
+    /// Water, gravity and the paper's λ thresholds (eq. (20)).
     fn params(cd: &DragCoefficient, buoyancy: bool) -> ForceParams {
         ForceParams {
             density: 1000.0,
@@ -204,7 +204,7 @@ mod tests {
     }
 
     /// Eq. (19): a vertical square prism in uniform flow U along x gets ½ ρ C_D U² D l along
-    /// +x (pushed downstream), and buoyancy ρ g D² l upwards (eq. 21).
+    /// +x (pushed downstream), and buoyancy ρ g D² l upwards (eq. (21)).
     #[test]
     fn ohinata_eq19_uniform_flow_on_vertical_square() {
         let cd = DragCoefficient::default_square();

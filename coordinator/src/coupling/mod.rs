@@ -175,7 +175,7 @@ struct Wet {
 #[derive(Debug, Default)]
 struct Scratch {
     wet: Vec<Wet>,
-    /// Per member: whether some of its sub-members are not fully wet (eq. 20), i.e. it
+    /// Per member: whether some of its sub-members are not fully wet (eq. (20)), i.e. it
     /// pierces the free surface.
     at_surface: Vec<bool>,
     /// (member, index into `wet`), sorted by member.
@@ -426,7 +426,7 @@ impl CouplingModel {
     }
 
     /// Checks the samples, remembers the local flow (`upstream = "local_flow"`), counts the
-    /// sub-members and lists the wet ones (eq. 20) with their sampled relative velocities.
+    /// sub-members and lists the wet ones (eq. (20)) with their sampled relative velocities.
     fn find_wet(
         &mut self,
         samples: &[Sample],

@@ -48,7 +48,7 @@ pub(super) fn reaction_points(
 /// −drag/(number of points) ([`reaction_points`]).
 /// Each point's fallback (where the fluid spreads it if no particle is near the point) is the
 /// sub-member's sampling point, which is wet whenever there is a drag (λ > λ_surface there,
-/// eq. 20), so every share reaches the fluid and the applied reactions sum to −drag up to
+/// eq. (20)), so every share reaches the fluid and the applied reactions sum to −drag up to
 /// round-off of the division (the momentum bookkeeping of the paper-reproduction issue; a
 /// tile's own upstream counterpart can be dry at the surge's toe).
 pub(super) fn push_reaction_points(

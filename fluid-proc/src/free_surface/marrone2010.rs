@@ -1,7 +1,7 @@
 //! Two-stage free-surface detection of Marrone, Colagrossi, Le Touzé & Graziani 2010
 //! (J. Comput. Phys. 229:3652), as written in the paper's eqs. (10)–(13):
-//! stage 1 classifies by λ_min of the moment matrix (eq. 11), stage 2 scans the "umbrella"
-//! region in the outward normal direction n = −∇λ/|∇λ| (eqs. 12–13) for candidates.
+//! stage 1 classifies by λ_min of the moment matrix (eq. (11)), stage 2 scans the "umbrella"
+//! region in the outward normal direction n = −∇λ/|∇λ| (eqs. (12)–(13)) for candidates.
 //! Walls take part through their images (fluid-isph.md §3.5). Resolved-body (solid) particles
 //! are classified like fluid ones: the fluid and the body together are the continuum whose
 //! boundary with air is the free surface, so a solid particle on an exposed (dry) face of the
@@ -64,7 +64,7 @@ pub enum SurfaceNormal {
     KernelGradient,
 }
 
-/// λ_min of the moment matrix (paper eq. 10) of a particle in the top layer of a flat free
+/// λ_min of the moment matrix (paper eq. (10)) of a particle in the top layer of a flat free
 /// surface: the particle at the origin of the half-space cubic lattice {(a, b, c) d : c ≤ 0},
 /// neighbours within the support r_e. Cubic spline with h = 1.2 d: 0.4908 (fluid-isph.md
 /// §3.1); Wendland C2: 0.4926.
@@ -79,7 +79,7 @@ pub enum SurfaceNormal {
 /// along a normal tilted 50°; one 0.9 d away at the 45° edge of the eigen-direction cone), and
 /// became a PPE unknown. For an unknown with such a support the projection amplifies its own
 /// normal velocity u: its pressure p_i = (ρ0/Δt)(u·S)/K_ii (S = Σ_j V ∇W_ij, K_ii the PPE
-/// diagonal) enters the renormalised gradient (paper eq. 8 with m_i⁻¹, eq. 13) as
+/// diagonal) enters the renormalised gradient (paper eq. (8) with m_i⁻¹, eq. (13)) as
 /// −p_i m_i⁻¹ S, so Δu = (u·S) m_i⁻¹ S / K_ii (own pressure only, the neighbours' response left
 /// out): a growth factor 1 + S·m_i⁻¹S/K_ii of 1.17 per step on the flat top layer (Wendland
 /// C2, lattice), below 1.001 one layer down (λ = 0.965). Measured on that particle: 1.12–1.13

@@ -1,5 +1,5 @@
-//! Pressure gradient (paper eq. 8, or its renormalised form, fluid-isph.md §2.2), corrector
-//! (paper eq. 4) and the resolved-body force estimators (fluid-isph.md §6.3).
+//! Pressure gradient (paper eq. (8), or its renormalised form, fluid-isph.md §2.2), corrector
+//! (paper eq. (4)) and the resolved-body force estimators (fluid-isph.md §6.3).
 
 use rayon::prelude::*;
 
@@ -108,7 +108,7 @@ pub(crate) struct CorrectorInput {
     pub min_reference: bool,
 }
 
-/// v^{n+1} = v* − Δt ∇p/ρ0 for fluid particles (eq. 4). For solid particles it writes the two
+/// v^{n+1} = v* − Δt ∇p/ρ0 for fluid particles (eq. (4)). For solid particles it writes the two
 /// force estimators into `pms` (−V ⟨∇p⟩_i, consistent with the fluid update) and `pair`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn correct(

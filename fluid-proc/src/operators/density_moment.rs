@@ -1,5 +1,5 @@
-//! Summation density (paper eq. 7 with φ = ρ, fluid-isph.md §2.3) and the moment matrix
-//! m_i = Σ_j V_j (x_j − x_i) ⊗ ∇W_ij (paper eq. 10) with its smallest eigenvalue λ_i, walls
+//! Summation density (paper eq. (7) with φ = ρ, fluid-isph.md §2.3) and the moment matrix
+//! m_i = Σ_j V_j (x_j − x_i) ⊗ ∇W_ij (paper eq. (10)) with its smallest eigenvalue λ_i, walls
 //! included through their images (fluid-isph.md §3.5: without them wall particles would be
 //! flagged free surface).
 
@@ -44,7 +44,7 @@ pub(crate) fn lattice_shepard_sum(ctx: &OpContext<'_>, d: f64) -> f64 {
 /// Fills ρ̂ (normalised by the lattice sum so that an undisturbed lattice gives exactly ρ0),
 /// the moment matrices and λ_min for every particle. With `with_lap`, also (into `lap_v`) the
 /// predictor's viscous Laplacian of the fluid particles' velocity
-/// ⟨∇²v⟩_i = 2 Σ_j V (v_j − v_i) F_ij (paper eq. 9 applied to v, the Morris form of
+/// ⟨∇²v⟩_i = 2 Σ_j V (v_j − v_i) F_ij (paper eq. (9) applied to v, the Morris form of
 /// fluid-isph.md §2.4), wall images carrying the slip-ratio velocity (§4.3 item 6); zero for
 /// solid particles, and for every particle without `with_lap`. It is summed here because it
 /// visits the same pairs with the same kernel evaluation (F = −(W'/r) r²/(r² + η²)): one pass

@@ -1,4 +1,4 @@
-//! SPH operators of the paper (eqs. 7–10), each one parallel pass over the neighbour and
+//! SPH operators of the paper (eqs. (7)–(10)), each one parallel pass over the neighbour and
 //! image lists. Sign convention of ∇W: see [`crate::kernel`].
 
 pub(crate) mod collision;

@@ -1,5 +1,5 @@
 //! Predictor of paper eq. (3): v* = vⁿ + Δt (ν∇²vⁿ + g + f/m), with the Morris-form viscous
-//! Laplacian 2ν Σ V (v_j − v_i) F_ij (paper eq. 9 applied to v; fluid-isph.md §2.4; wall images
+//! Laplacian 2ν Σ V (v_j − v_i) F_ij (paper eq. (9) applied to v; fluid-isph.md §2.4; wall images
 //! carry slip-ratio velocities, §4.3 item 6) summed in the density pass
 //! ([`super::density_moment::compute`]), and the point-reaction force f of eq. (24).
 //! Solid (resolved-body) particles are held at rest: v* = Δt g (PMS, fluid-isph.md §6.1).

@@ -1,4 +1,4 @@
-//! Pressure Poisson equation (paper eq. 5): assembly on the neighbour pattern, the singular-blob
+//! Pressure Poisson equation (paper eq. (5)): assembly on the neighbour pattern, the singular-blob
 //! guard, and the preconditioned conjugate-gradient solve (fused, row-parallel; `solve`).
 
 pub(crate) mod assemble;

@@ -149,7 +149,7 @@ fn apply_row(f: &Fluid, sys: &PpeSystem, i: usize, phi: impl Fn([f64; 3]) -> f64
 }
 
 /// fluid-isph.md §2.2: eq. (9) gives ∇²(z²) = 1.9634 (exact 2) and ∇²(r²) = 5.890 (exact 6)
-/// on the lattice, and the row sum 2 Σ V (−W'/r) = 3.498/d². The assembled PPE row is −(eq. 9).
+/// on the lattice, and the row sum 2 Σ V (−W'/r) = 3.498/d². The assembled PPE row is −(eq. (9)).
 /// The note's numbers have no Morris regularisation, so η² is made negligible (1e-12 h²);
 /// tolerance 5e-4 relative: the note's 4 digits and the f32 matrix storage (6e-8).
 #[test]
@@ -176,7 +176,7 @@ fn cubic_spline_lattice_laplacian_of_quadratic_fields_fluid_isph_2_2() {
     assert!(checked > 50_000);
 }
 
-/// fluid-isph.md §2.2: the uncorrected gradient (eq. 8) of a linear field is 0.9817 × exact on
+/// fluid-isph.md §2.2: the uncorrected gradient (eq. (8)) of a linear field is 0.9817 × exact on
 /// the cubic-spline lattice; the renormalised gradient is exact (closed form: m⁻¹ m = I).
 #[test]
 fn cubic_spline_lattice_gradient_of_linear_field_fluid_isph_2_2() {
