@@ -196,7 +196,8 @@ impl FluidSolver for IsphParticipant {
     }
 
     fn reaction_kernel(&self) -> Option<ReactionKernel> {
-        // 257 points: the linear interpolation of the table is then within 1e-4 of W.
+        // 257 points: the chord integrals of the interpolated table agree with a fine sum of W
+        // within 0.3 % (coordinator test `ray_integrals_match_a_fine_sum`).
         Some(ReactionKernel {
             radius_m: self.fluid.influence_radius_m(),
             profile: self.fluid.reaction_kernel_profile(257),
