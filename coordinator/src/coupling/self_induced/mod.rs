@@ -198,9 +198,9 @@ impl SelfInduction {
 
     /// The mirrors for one member: the tank walls, plus the free surface at the member's
     /// highest wet point where the member pierces it (some sub-member, wet or dry, not fully
-    /// wet by eq. (20)). A fully
-    /// submerged member gets no surface mirror: its depth below the surface is not known here,
-    /// so the estimate is that of deep water (larger than with the mirror).
+    /// wet by eq. (20)). A fully submerged member gets no surface mirror: its depth below the
+    /// surface is not known here, so the estimate is that of deep water (larger than with the
+    /// mirror).
     fn member_images(&mut self, wet: &[WetSub], pierces_surface: bool) {
         let mut mirrors = self.walls.clone();
         let mut orders = [HORIZONTAL_ORDER; 3];
