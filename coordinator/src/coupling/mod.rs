@@ -168,6 +168,8 @@ struct Wet {
     lambda: f64,
     /// Relative velocity the drag law uses (sampled, then corrected), m/s.
     v_rel: V3,
+    /// The forces of eqs. (18)–(21) at `v_rel`.
+    force: hydrodynamics::SubMemberForce,
     /// Speed its member's reactions take from its sample by the linear estimate (NaN: none).
     slowing: f64,
 }
@@ -386,10 +388,9 @@ impl CouplingModel {
         self.next_memory.clear();
         self.find_wet(samples, totals)?;
         self.estimate_wet();
-        let params = &self.force;
         for w in &self.scratch.wet {
             let sub = &self.subs[w.sub];
-            let f = force_at(params, sub, &w.v_rel, w.lambda);
+            let f = w.force;
             let total = &mut totals[sub.member_index];
             total.drag += f.drag();
             total.buoyancy += f.buoyancy;
@@ -474,7 +475,8 @@ impl CouplingModel {
                 // dry by eq. (20): no drag or buoyancy to evaluate
                 continue;
             }
-            if force_at(params, sub, &v_rel, sample.lambda_min).wet_length <= 0.0 {
+            let force = force_at(params, sub, &v_rel, sample.lambda_min);
+            if force.wet_length <= 0.0 {
                 continue;
             }
             s.wet.push(Wet {
@@ -482,6 +484,7 @@ impl CouplingModel {
                 sampled: v,
                 lambda: sample.lambda_min,
                 v_rel,
+                force,
                 slowing: f64::NAN,
             });
         }
@@ -512,8 +515,7 @@ impl CouplingModel {
                 let w = &s.wet[j];
                 let sub = &self.subs[w.sub];
                 let rise = 0.5 * sub.length * estimate.verticality(&sub.axis);
-                let wet_rise = force_at(params, sub, &w.v_rel, w.lambda).wet_length
-                    * estimate.verticality(&sub.axis);
+                let wet_rise = w.force.wet_length * estimate.verticality(&sub.axis);
                 s.member_wet.push(WetSub {
                     member: sub.member_index,
                     v_rel: w.v_rel,
@@ -530,44 +532,39 @@ impl CouplingModel {
             }
             let member = s.member_wet[0].member;
             let (subs, wet) = (&self.subs, &s.wet);
-            let drag_of = |k: usize, v: &V3| {
-                let w = &wet[group[k].1];
-                force_at(params, &subs[w.sub], v, w.lambda).drag()
-            };
             let converged = correct
                 && estimate
                     .correct_member(
                         &s.member_wet,
                         s.at_surface[member],
-                        drag_of,
+                        |k, v| {
+                            let w = &wet[group[k].1];
+                            force_at(params, &subs[w.sub], v, w.lambda).drag()
+                        },
                         &mut s.corrected,
                         &mut s.delta,
                     )
                     .is_ok();
-            if correct && !converged {
+            if converged {
+                for ((&(_, j), v), d) in group.iter().zip(&s.corrected).zip(&s.delta) {
+                    let w = &mut s.wet[j];
+                    w.v_rel = *v;
+                    w.force = force_at(params, &self.subs[w.sub], v, w.lambda);
+                    w.slowing = *d;
+                }
+            } else if correct {
                 // The linear estimate says the member's own reaction would stop the flow that
-                // brings it (docs/coupling.md, "Limits"): no estimate this window; counted
-                // and reported in summary.json.
+                // brings it (docs/coupling.md, "Limits"): the member keeps its sample and no
+                // self-slowing this window; counted and reported in summary.json.
                 self.estimate_fallbacks += 1;
-                s.corrected.clear();
-                s.corrected.extend(s.member_wet.iter().map(|w| w.v_rel));
-                s.delta.clear();
-                s.delta.resize(s.member_wet.len(), f64::NAN);
-            } else if !correct {
+            } else {
                 s.drags.clear();
-                s.drags.extend(
-                    s.member_wet
-                        .iter()
-                        .enumerate()
-                        .map(|(k, w)| drag_of(k, &w.v_rel)),
-                );
+                s.drags
+                    .extend(group.iter().map(|&(_, j)| s.wet[j].force.drag()));
                 estimate.slowing(&s.member_wet, s.at_surface[member], &s.drags, &mut s.delta);
-                s.corrected.clear();
-                s.corrected.extend(s.member_wet.iter().map(|w| w.v_rel));
-            }
-            for ((&(_, j), v), d) in group.iter().zip(&s.corrected).zip(&s.delta) {
-                s.wet[j].v_rel = *v;
-                s.wet[j].slowing = *d;
+                for (&(_, j), d) in group.iter().zip(&s.delta) {
+                    s.wet[j].slowing = *d;
+                }
             }
         }
     }
