@@ -32,14 +32,15 @@ def read_vtu(path):
     return out
 
 
-for path in sys.argv[1:]:
-    v = read_vtu(path)
-    x, u = v["Points"], v["velocity"]
-    band = (v["solid"] == 0) & (abs(x[:, 1] - 0.1) < 0.025) & (x[:, 2] < 0.15)
-    cols = []
-    for xc in SLICES:
-        s = band & (abs(x[:, 0] - xc) < 0.006)
-        mean = u[s, 0].mean() if s.any() else float("nan")
-        cols.append(f"x={xc:.3f}: {mean:.2f} m/s ({s.sum()} particles)")
-    print(path)
-    print("  " + "\n  ".join(cols))
+if __name__ == "__main__":
+    for path in sys.argv[1:]:
+        v = read_vtu(path)
+        x, u = v["Points"], v["velocity"]
+        band = (v["solid"] == 0) & (abs(x[:, 1] - 0.1) < 0.025) & (x[:, 2] < 0.15)
+        cols = []
+        for xc in SLICES:
+            s = band & (abs(x[:, 0] - xc) < 0.006)
+            mean = u[s, 0].mean() if s.any() else float("nan")
+            cols.append(f"x={xc:.3f}: {mean:.2f} m/s ({s.sum()} particles)")
+        print(path)
+        print("  " + "\n  ".join(cols))
