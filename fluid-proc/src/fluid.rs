@@ -5,6 +5,8 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+pub use crate::body_force::BodyForce;
+use crate::body_force::{self, FaceQuadrature};
 use crate::error::{FluidError, invalid};
 use crate::free_surface::marrone2010::{self, FreeSurfaceCounts, MarroneParams};
 use crate::kernel::Kernel;
@@ -29,43 +31,6 @@ use crate::probes::ProbeWork;
 use crate::setup::FluidSetup;
 use crate::stats::{PhaseTimes, StepStats};
 use crate::walls::Walls;
-
-/// Per-body force of the last step (fluid-isph.md §6.3): the pressure force by two estimators,
-/// each plus the contact force of the particle-collision model (the momentum the model takes
-/// out of the fluid next to the body; docs/isph.md §6).
-#[derive(Debug, Clone, PartialEq)]
-pub struct BodyForce {
-    /// Body name.
-    pub name: String,
-    /// Primary estimator F_PMS = −Σ_{i∈S} V ⟨∇p⟩_i (consistent with the fluid update) plus
-    /// [`BodyForce::contact_n`], N. Channels `<name>_fx_n`, `<name>_fy_n`, `<name>_fz_n`.
-    pub primary_n: [f64; 3],
-    /// Antisymmetric pair estimator F_pair = −Σ_{i∈S} Σ_{j∈fluid} V² (p_i + p_j) ∇W_ij plus
-    /// [`BodyForce::contact_n`], N. Channels `<name>_fx_pair_n`, `<name>_fy_pair_n`,
-    /// `<name>_fz_pair_n`.
-    pub secondary_n: [f64; 3],
-    /// Contact part alone: −Σ m Δv/Δt of the collision impulses between fluid particles and
-    /// the body's particles, N. Channels `<name>_fx_contact_n`, ...
-    pub contact_n: [f64; 3],
-}
-
-impl BodyForce {
-    /// The nine probe channels (name, value) of this body.
-    pub fn channels(&self) -> [(String, f64); 9] {
-        let n = &self.name;
-        [
-            (format!("{n}_fx_n"), self.primary_n[0]),
-            (format!("{n}_fy_n"), self.primary_n[1]),
-            (format!("{n}_fz_n"), self.primary_n[2]),
-            (format!("{n}_fx_pair_n"), self.secondary_n[0]),
-            (format!("{n}_fy_pair_n"), self.secondary_n[1]),
-            (format!("{n}_fz_pair_n"), self.secondary_n[2]),
-            (format!("{n}_fx_contact_n"), self.contact_n[0]),
-            (format!("{n}_fy_contact_n"), self.contact_n[1]),
-            (format!("{n}_fz_contact_n"), self.contact_n[2]),
-        ]
-    }
-}
 
 #[derive(Debug, Default)]
 struct Workspace {
@@ -118,6 +83,8 @@ pub struct Fluid {
     ws: Workspace,
     body_names: Vec<String>,
     body_forces: Vec<BodyForce>,
+    /// The face quadratures of the walled bodies (`boundary = "walls"`).
+    quadratures: Vec<FaceQuadrature>,
     time: f64,
     step: u64,
     pub(crate) tank_min: [f64; 3],
@@ -200,6 +167,7 @@ impl Fluid {
             .iter()
             .map(|b| b.name.clone())
             .collect();
+        let quadratures = body_force::face_quadratures(&walls, body_names.len(), d);
         let mut fluid = Fluid {
             d,
             rho0,
@@ -219,15 +187,8 @@ impl Fluid {
             verlet,
             parts,
             ws: Workspace::default(),
-            body_forces: body_names
-                .iter()
-                .map(|name| BodyForce {
-                    name: name.clone(),
-                    primary_n: [0.0; 3],
-                    secondary_n: [0.0; 3],
-                    contact_n: [0.0; 3],
-                })
-                .collect(),
+            body_forces: body_names.iter().map(|n| BodyForce::zero(n)).collect(),
+            quadratures,
             body_names,
             time: 0.0,
             step: 0,
@@ -482,41 +443,64 @@ impl Fluid {
             ws.contact.fill([0.0; 3]);
             0
         };
-        for (b, bf) in self.body_forces.iter_mut().enumerate() {
-            let mut fp = [0.0; 3];
-            let mut fq = [0.0; 3];
-            let mut fc = [0.0; 3];
-            for i in 0..n {
-                if self.parts.kind[i] == ParticleKind::Solid(b as u16) {
-                    for k in 0..3 {
-                        fp[k] += ws.pms[i][k];
-                        fq[k] += ws.pair[i][k];
-                        fc[k] += ws.contact[i][k] / dt;
-                    }
-                }
+        // The bodies' pressure forces, on the state the pressure was solved for.
+        let n_bodies = self.body_forces.len();
+        let mut pressure =
+            body_force::particle_body_forces(&self.parts.kind, &ws.pms, &ws.pair, n_bodies);
+        let contact = body_force::particle_body_contacts(&self.parts.kind, &ws.contact, n_bodies);
+        if !self.quadratures.is_empty() {
+            let pair = body_force::image_pair_forces(&ctx, &self.nb, &self.parts, n_bodies);
+            for q in &self.quadratures {
+                pressure[q.body].primary = pair[q.body];
+                pressure[q.body].secondary = self.face_integral(q);
             }
-            bf.primary_n = [fp[0] + fc[0], fp[1] + fc[1], fp[2] + fc[2]];
-            bf.secondary_n = [fq[0] + fc[0], fq[1] + fc[1], fq[2] + fc[2]];
-            bf.contact_n = fc;
         }
         // Position update (symplectic: new velocity) and the wall safety net.
+        // A walled body receives what its faces' safety net takes from the water.
         let walls = &self.walls;
-        let corrections: usize = self
+        let mass = self.mass;
+        let (corrections, net) = self
             .parts
             .x
             .par_iter_mut()
             .zip(self.parts.v.par_iter_mut())
             .zip(self.parts.kind.par_iter())
-            .map(|((x, v), k)| {
-                if *k != ParticleKind::Fluid {
-                    return 0;
-                }
-                for c in 0..3 {
-                    x[c] += dt * v[c];
-                }
-                walls.enforce_min_distance(x, v) as usize
-            })
-            .sum();
+            .fold(
+                || (0usize, vec![[0.0; 3]; n_bodies]),
+                |(mut count, mut net), ((x, v), k)| {
+                    if *k == ParticleKind::Fluid {
+                        for c in 0..3 {
+                            x[c] += dt * v[c];
+                        }
+                        let corr = walls.enforce_min_distance(x, v);
+                        count += corr.acted as usize;
+                        if let Some((b, dv)) = corr.body {
+                            for c in 0..3 {
+                                net[b as usize][c] -= mass * dv[c];
+                            }
+                        }
+                    }
+                    (count, net)
+                },
+            )
+            .reduce(
+                || (0usize, vec![[0.0; 3]; n_bodies]),
+                |(ca, mut na), (cb, nb)| {
+                    for (a, b) in na.iter_mut().zip(nb) {
+                        for c in 0..3 {
+                            a[c] += b[c];
+                        }
+                    }
+                    (ca + cb, na)
+                },
+            );
+        for (b, bf) in self.body_forces.iter_mut().enumerate() {
+            let fc: [f64; 3] = std::array::from_fn(|k| (contact[b][k] + net[b][k]) / dt);
+            let p = &pressure[b];
+            bf.primary_n = std::array::from_fn(|k| p.primary[k] + fc[k]);
+            bf.secondary_n = std::array::from_fn(|k| p.secondary[k] + fc[k]);
+            bf.contact_n = fc;
+        }
         self.parts
             .body_force
             .par_iter_mut()

@@ -54,7 +54,7 @@ pub(crate) fn apply(
             *c += amp * symmetric_unit(&mut rng);
         }
         let mut v = p.v;
-        if walls.enforce_min_distance(&mut x, &mut v) {
+        if walls.enforce_min_distance(&mut x, &mut v).acted {
             clamped += 1;
         }
         if walls.in_solid(x) {

@@ -26,6 +26,7 @@
 // arrays at once) read more clearly than iterator chains here.
 #![allow(clippy::needless_range_loop)]
 
+mod body_force;
 mod error;
 mod fluid;
 mod free_surface;
@@ -57,6 +58,7 @@ pub use ppe::solve::PpeReport;
 pub use reactions::ReactionSummary;
 pub use sampling::PointSample;
 pub use setup::{
-    BoxFaces, BoxObstacle, BoxWalls, FluidSetup, ResolvedBody, WallPolygon, WaterBlock,
+    BodyBoundary, BoxFaces, BoxObstacle, BoxWalls, FluidSetup, ResolvedBody, WallPolygon,
+    WaterBlock,
 };
 pub use stats::{PhaseTimes, StepStats};

@@ -180,6 +180,20 @@ pub struct IsphParams {
     /// particles overlap their own images (measured effect on the dam-break front:
     /// `docs/isph.md`).
     pub wall_min_distance_over_d: f64,
+    /// The full kernel support at an obstacle's (or walled body's) convex edges and corners,
+    /// the "Z_q only" rule of fluid-isph.md §4.3 item 1:
+    /// - images across two or three faces of one obstacle: a particle diagonally off a convex
+    ///   edge (corner) sees its neighbours reflected through the edge (corner), which fills the
+    ///   solid quadrant (octant) behind both faces; the admission rules of the single images
+    ///   still hold (every face near both particles, both T x_i and T x_j in solid), so the PPE
+    ///   stays symmetric and no region is filled twice;
+    /// - a pair whose segment cuts the box near an edge interacts unless the two lie beyond
+    ///   opposite faces (a thin obstacle still separates the water on its two sides).
+    ///
+    /// Without them a particle off a convex edge misses part of its support and reads the edge
+    /// as a free surface (p = 0): still water around a walled box flowed at 0.5 m/s into
+    /// such gaps (docs/isph.md §3). Default true; false is the earlier single-image edge.
+    pub convex_edge_support: bool,
     /// Disordered start (the stability suite's "particles jittered by 0.2 d"): every fluid
     /// particle's initial position is displaced by a uniform random vector in the cube
     /// ±`initial_jitter_over_d`·d per axis, then kept at least `wall_min_distance_over_d`·d
@@ -242,6 +256,7 @@ impl Default for IsphParams {
             max_cfl: 1.0,
             reaction_full_support: 0.0,
             wall_min_distance_over_d: 0.5,
+            convex_edge_support: true,
             initial_jitter_over_d: 0.0,
             initial_jitter_seed: 2026,
             neighbour_skin_over_d: 0.0,

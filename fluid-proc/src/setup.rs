@@ -96,7 +96,7 @@ pub struct WaterBlock {
 /// A named fixed box made of solid particles on the same lattice rule as [`WaterBlock`]
 /// (the paper's resolved PMS reference, fluid-isph.md §6). Water particles whose centres fall
 /// inside it are not created. The case file's `[[fluid.resolved_body]]` type, reused as it is.
-pub use protocol::case::ResolvedBody;
+pub use protocol::case::{BodyBoundary, ResolvedBody};
 
 /// Everything the solver needs, as plain data.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -375,6 +375,19 @@ impl FluidSetup {
         Ok(())
     }
 
+    /// The boxes whose faces are walls (mirror images, safety net, thin-wall blocking): the
+    /// obstacles, then the resolved bodies with `boundary = "walls"`, each with its body index.
+    pub(crate) fn wall_boxes(&self) -> Vec<([f64; 3], [f64; 3], Option<u16>)> {
+        let obstacles = self.obstacles.iter().map(|o| (o.min_m, o.max_m, None));
+        let bodies = self
+            .resolved_bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.boundary == BodyBoundary::Walls)
+            .map(|(bi, b)| (b.min_m, b.max_m, Some(bi as u16)));
+        obstacles.chain(bodies).collect()
+    }
+
     /// Lattice particles: water blocks minus obstacles and bodies, then body particles.
     pub(crate) fn generate_particles(&self) -> Result<Vec<NewParticle>, FluidError> {
         let d = self.particle_diameter_m;
@@ -407,6 +420,10 @@ impl FluidSetup {
             ));
         }
         for (bi, b) in self.resolved_bodies.iter().enumerate() {
+            if b.boundary == BodyBoundary::Walls {
+                // Its faces are walls (`Walls::new`); no particle inside.
+                continue;
+            }
             lattice_fill(b.min_m, b.max_m, d, |x| {
                 out.push(NewParticle {
                     x,

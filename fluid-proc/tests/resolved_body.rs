@@ -1,20 +1,42 @@
-//! Resolved reference body (fluid-isph.md §6): fixed box of solid particles, fluid force by
-//! the two estimators.
+//! Resolved reference body (fluid-isph.md §6; docs/isph.md §6 and §6.5): a fixed box of solid
+//! particles (`BodyBoundary::Particles`) or with mirror-image walls on its faces
+//! (`BodyBoundary::Walls`), fluid force by the two estimators of each. Every check runs for
+//! both treatments; where their bounds differ, the doc comment says why.
 
 mod common;
 
 use common::{G, block, scene};
-use fluid_proc::{Fluid, IsphParams, ResolvedBody};
+use fluid_proc::{BodyBoundary, Fluid, IsphParams, ResolvedBody};
+
+fn body(name: &str, min_m: [f64; 3], max_m: [f64; 3], boundary: BodyBoundary) -> ResolvedBody {
+    ResolvedBody {
+        name: name.into(),
+        min_m,
+        max_m,
+        boundary,
+    }
+}
 
 /// A 0.1 × 0.1 × 0.06 m box fully submerged in a hydrostatic tank (water 0.25 m deep) feels
 /// the buoyancy ρ g V upwards within 3 % and no horizontal force (brief tolerance: 3 % on the
 /// primary estimator; the horizontal force is compared with 1 % of ρ g V). The secondary pair
 /// estimator's uncorrected kernel gradient reads the lattice factor of the moment matrix
-/// (Wendland C2, 2.4 d: −1.5 % measured, docs/isph.md §6); it is checked to 3 % too. (Before
+/// (Wendland C2, 2.4 d: −1.5 % measured, docs/isph.md §6); it is checked to 3 % too. A walled
+/// body (docs/isph.md §6.5) reads the same: images' pair form 5.7929 N (−1.5 %, the same
+/// lattice factor), face integral 5.8798 N (−4e-5). (Before
 /// the body got gravity in its v* (PMS), the v* jump at every wetted face was a pressure source
 /// and the pair estimator read +10.5 %.)
 #[test]
 fn submerged_box_buoyancy_equals_rho_g_v() {
+    submerged_box_buoyancy_equals_rho_g_v_with(BodyBoundary::Particles);
+}
+
+#[test]
+fn submerged_box_buoyancy_equals_rho_g_v_walls() {
+    submerged_box_buoyancy_equals_rho_g_v_with(BodyBoundary::Walls);
+}
+
+fn submerged_box_buoyancy_equals_rho_g_v_with(boundary: BodyBoundary) {
     let d = 0.01;
     let mut setup = scene(
         d,
@@ -22,11 +44,9 @@ fn submerged_box_buoyancy_equals_rho_g_v() {
         block([0.0; 3], [0.3, 0.2, 0.25]),
         IsphParams::default(),
     );
-    setup.resolved_bodies.push(ResolvedBody {
-        name: "box".into(),
-        min_m: [0.1, 0.05, 0.08],
-        max_m: [0.2, 0.15, 0.14],
-    });
+    setup
+        .resolved_bodies
+        .push(body("box", [0.1, 0.05, 0.08], [0.2, 0.15, 0.14], boundary));
     let mut f = Fluid::new(setup).unwrap();
     let volume = 0.1 * 0.1 * 0.06;
     let buoyancy = 1000.0 * G * volume;
@@ -90,6 +110,15 @@ fn submerged_box_buoyancy_equals_rho_g_v() {
 /// floor (floor images), spread harmonically up to the pinned top particle.
 #[test]
 fn dry_resolved_bodies_read_zero_force() {
+    dry_resolved_bodies_read_zero_force_with(BodyBoundary::Particles);
+}
+
+#[test]
+fn dry_resolved_bodies_read_zero_force_walls() {
+    dry_resolved_bodies_read_zero_force_with(BodyBoundary::Walls);
+}
+
+fn dry_resolved_bodies_read_zero_force_with(boundary: BodyBoundary) {
     let d = 0.01;
     let mut setup = scene(
         d,
@@ -97,16 +126,18 @@ fn dry_resolved_bodies_read_zero_force() {
         block([0.0; 3], [0.1, 0.1, 0.2]),
         IsphParams::default(),
     );
-    setup.resolved_bodies.push(ResolvedBody {
-        name: "standing".into(),
-        min_m: [0.35, 0.025, 0.0],
-        max_m: [0.4, 0.075, 0.3],
-    });
-    setup.resolved_bodies.push(ResolvedBody {
-        name: "hanging".into(),
-        min_m: [0.0, 0.02, 0.3],
-        max_m: [0.08, 0.08, 0.36],
-    });
+    setup.resolved_bodies.push(body(
+        "standing",
+        [0.35, 0.025, 0.0],
+        [0.4, 0.075, 0.3],
+        boundary,
+    ));
+    setup.resolved_bodies.push(body(
+        "hanging",
+        [0.0, 0.02, 0.3],
+        [0.08, 0.08, 0.36],
+        boundary,
+    ));
     let mut f = Fluid::new(setup).unwrap();
     let scale = 1000.0 * G * 0.05 * 0.05 * 0.3;
     let mut worst: f64 = 0.0;
@@ -135,7 +166,11 @@ struct StreamSample {
 /// spanning the channel from floor to lid, so the flow is quasi two-dimensional), no gravity,
 /// channel 0.25 m wide (blockage D/W = 0.2), free-slip walls, open ends.
 /// Returns one [`StreamSample`] per step (and the initial state) and the fluid mass.
-fn square_cylinder_stream(d: f64, steps: usize) -> (Vec<StreamSample>, f64) {
+fn square_cylinder_stream(
+    d: f64,
+    steps: usize,
+    boundary: BodyBoundary,
+) -> (Vec<StreamSample>, f64) {
     let u = 0.5;
     let mut setup = scene(
         d,
@@ -151,11 +186,9 @@ fn square_cylinder_stream(d: f64, steps: usize) -> (Vec<StreamSample>, f64) {
     setup.tank.faces.x_min = false;
     setup.tank.faces.x_max = false;
     setup.tank.faces.z_max = true;
-    setup.resolved_bodies.push(ResolvedBody {
-        name: "cyl".into(),
-        min_m: [0.2, 0.1, 0.0],
-        max_m: [0.25, 0.15, 0.05],
-    });
+    setup
+        .resolved_bodies
+        .push(body("cyl", [0.2, 0.1, 0.0], [0.25, 0.15, 0.05], boundary));
     let mut f = Fluid::new(setup).unwrap();
     let m = 1000.0 * d * d * d;
     let momentum = |f: &Fluid| {
@@ -198,6 +231,10 @@ fn square_cylinder_stream(d: f64, steps: usize) -> (Vec<StreamSample>, f64) {
 ///   −10.7 %), whose uncorrected kernel gradient reads low by the lattice factor of the moment
 ///   matrix and which sees the solid particles' pressures only. Both include the contact force
 ///   of the collision model (a third of the impulse here); without it the balance missed 35 %.
+///   A walled body (docs/isph.md §6.5): primary (the images' pair form) bound 10 % (measured
+///   +3.7 %), the face integral 20 % (measured +14.9 %; it is a zeroth-order average of the
+///   water within r_e of each tile, and which part of the start it over-reads was not
+///   isolated); both include the safety net's momentum (44 % of the impulse here).
 /// - C_D = F_x/(½ ρ U² D H) averaged over 0.05–0.15 s: a square face-on at high Re has
 ///   C_D ≈ 2.1 in an unbounded stream (Hoerner 1965, Fluid-Dynamic Drag, ch. 3), raised by
 ///   the blockage D/W = 0.2 to about 2.1/(1 − 0.2)² ≈ 3.3 (the usual (1 − B)⁻² correction) once
@@ -205,8 +242,17 @@ fn square_cylinder_stream(d: f64, steps: usize) -> (Vec<StreamSample>, f64) {
 ///   bound is an order of magnitude only: 1 ≤ C_D ≤ 6.
 #[test]
 fn square_cylinder_impulsive_stream_momentum_balance() {
+    square_cylinder_impulsive_stream_momentum_balance_with(BodyBoundary::Particles);
+}
+
+#[test]
+fn square_cylinder_impulsive_stream_momentum_balance_walls() {
+    square_cylinder_impulsive_stream_momentum_balance_with(BodyBoundary::Walls);
+}
+
+fn square_cylinder_impulsive_stream_momentum_balance_with(boundary: BodyBoundary) {
     let dt = 5e-4;
-    let (h, mass) = square_cylinder_stream(0.01, 300);
+    let (h, mass) = square_cylinder_stream(0.01, 300, boundary);
     let (mut ip, mut iq, mut ic) = (vec![0.0], vec![0.0], vec![0.0]);
     for w in h.windows(2) {
         ip.push(ip[ip.len() - 1] + w[1].primary * dt);
@@ -226,8 +272,13 @@ fn square_cylinder_impulsive_stream_momentum_balance() {
         ic[k]
     );
     assert!(lost > 0.0);
-    assert!(ep.abs() < 0.10, "primary impulse off by {ep}");
-    assert!(eq.abs() < 0.15, "pair impulse off by {eq}");
+    // (primary, second) bounds: see the doc comment.
+    let (bp, bq) = match boundary {
+        BodyBoundary::Particles => (0.10, 0.15),
+        BodyBoundary::Walls => (0.10, 0.20),
+    };
+    assert!(ep.abs() < bp, "primary impulse off by {ep}");
+    assert!(eq.abs() < bq, "second estimator's impulse off by {eq}");
     let (k0, k1) = (100, 300);
     let u = 0.5 * (h[k0].momentum + h[k1].momentum) / mass;
     let q = 0.5 * 1000.0 * u * u * 0.05 * 0.05;
@@ -252,6 +303,15 @@ fn square_cylinder_impulsive_stream_momentum_balance() {
 /// pressure: the probe leaves the solid out.
 #[test]
 fn face_pressure_reads_the_water_on_the_face() {
+    face_pressure_reads_the_water_on_the_face_with(BodyBoundary::Particles);
+}
+
+#[test]
+fn face_pressure_reads_the_water_on_the_face_walls() {
+    face_pressure_reads_the_water_on_the_face_with(BodyBoundary::Walls);
+}
+
+fn face_pressure_reads_the_water_on_the_face_with(boundary: BodyBoundary) {
     let d = 0.01;
     let h = 0.2;
     let mut setup = scene(
@@ -260,11 +320,9 @@ fn face_pressure_reads_the_water_on_the_face() {
         block([0.0; 3], [0.3, 0.2, h]),
         IsphParams::default(),
     );
-    setup.resolved_bodies.push(ResolvedBody {
-        name: "post".into(),
-        min_m: [0.1, 0.05, 0.0],
-        max_m: [0.2, 0.15, 0.26],
-    });
+    setup
+        .resolved_bodies
+        .push(body("post", [0.1, 0.05, 0.0], [0.2, 0.15, 0.26], boundary));
     let mut f = Fluid::new(setup).unwrap();
     for _ in 0..100 {
         f.step(5e-4).unwrap();
@@ -286,8 +344,10 @@ fn face_pressure_reads_the_water_on_the_face() {
     let (face, all) = (f.water_pressure_at(inside), f.pressure_at(inside));
     println!("inside the body: face {face} Pa, all particles {all} Pa");
     assert_eq!(face, 0.0, "no water within r_e of the body's centre");
-    assert!(
-        all > 0.1 * rho_g * h,
-        "the solid particles carry pressure: {all} Pa"
-    );
+    if boundary == BodyBoundary::Particles {
+        assert!(
+            all > 0.1 * rho_g * h,
+            "the solid particles carry pressure: {all} Pa"
+        );
+    }
 }

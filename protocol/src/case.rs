@@ -160,6 +160,22 @@ pub struct ResolvedBody {
     pub min_m: [f64; 3],
     /// Upper corner, m.
     pub max_m: [f64; 3],
+    /// How the fluid sees the body (docs/isph.md §6.5).
+    #[serde(default)]
+    pub boundary: BodyBoundary,
+}
+
+/// `fluid.resolved_body.boundary`: the body's wall treatment in the fluid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyBoundary {
+    /// Fixed solid particles that take part in the PPE (PMS, Koshizuka, Nobe & Oka 1998; the
+    /// paper's resolved reference; docs/isph.md §6).
+    #[default]
+    Particles,
+    /// Mirror-image walls on its faces, the treatment of the tank walls (docs/isph.md §3);
+    /// the force is the face integral of the water's pressure (docs/isph.md §6.5).
+    Walls,
 }
 
 /// `[structure]`: the structure participant.

@@ -166,3 +166,43 @@ fn paper_prism_resolved_and_unresolved_forces_agree_at_coarse_resolution() {
     );
     assert!(res.join("fig4.png").exists());
 }
+
+/// PAPER 5.1, THE RESOLVED PRISM AS A WALLED BODY (`boundary = "walls"`, docs/isph.md §6.5) at
+/// d = 10 mm to t = 0.3 s, across the real processes: its two estimators, the pair form of the
+/// mirror images (primary) and the face integral −∮ p n dA (second), are independent
+/// discretisations of the same pressure force and must agree: smoothed peaks (2 ms) within 10 %
+/// and RMS difference within 10 % of the primary peak (measured at the introducing build: peak
+/// −5.3 %, docs/paper-reproduction.md, "5.1 — the resolved reference"). The solid-particle
+/// prism's two estimators, for comparison, differ by 21 % at this d. And the force is the
+/// surge's: its peak lies between the solid-particle prism's 28 N and 1.5 times it.
+#[test]
+fn paper_prism_walled_body_estimators_agree() {
+    let out = Scratch::new("walled");
+    let set = [
+        "run.end_time_s=0.3",
+        "output.vtk_interval_s=0.1",
+        "fluid.resolved_body.prism.boundary=walls",
+    ];
+    let o = run_case(&case("paper_prism_resolved"), out.path(), &set);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let probes = out.join("probes.csv");
+    let o = integration_tests::coordinator()
+        .arg("compare")
+        .arg("--series")
+        .arg(format!("primary={}:prism_fx_n", probes.display()))
+        .arg("--series")
+        .arg(format!("face integral={}:prism_fx_pair_n", probes.display()))
+        .args(["--smooth-s", "0.002", "--out"])
+        .arg(out.join("estimators.png"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (primary, face) = (&m[0], &m[1]);
+    let num = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    eprintln!("primary {primary}\nface integral {face}");
+    let peak = num(primary, "peak");
+    assert!((28.0..=42.0).contains(&peak), "{primary}");
+    assert!(num(face, "peak_difference").abs() <= 0.10, "{face}");
+    assert!(num(face, "rms_difference_over_reference_peak") <= 0.10, "{face}");
+}

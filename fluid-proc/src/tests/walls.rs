@@ -146,6 +146,65 @@ fn obstacle_faces_fill_the_kernel_support() {
         && x[2] < 5.0)));
 }
 
+/// A box obstacle standing free in the water (3 d from every tank wall and from the free
+/// surface), faces on the lattice's half planes: with the images through its convex edges and
+/// corners (`convex_edge_support`), every particle within r_e of the box, also the ones
+/// diagonally off an edge or a corner, sees interior ρ̂ and λ to 1e-9 (the point images fill
+/// exactly the solid quadrant or octant behind the faces, fluid-isph.md §4.3 item 1, and no
+/// region twice). Without them the particles off the edges miss that quadrant: their ρ̂ reads
+/// low, which the test also checks, so the option is what makes the difference.
+#[test]
+fn convex_obstacle_edges_and_corners_fill_the_kernel_support() {
+    let obs = BoxObstacle {
+        min_m: [3.0, 3.0, 3.0],
+        max_m: [9.0, 8.0, 6.0],
+    };
+    let near_box = |f: &Fluid, i: usize| {
+        let x = f.parts.x[i];
+        let e: f64 = (0..3)
+            .map(|k| {
+                (obs.min_m[k] - x[k])
+                    .max(0.0)
+                    .max(x[k] - obs.max_m[k])
+                    .powi(2)
+            })
+            .sum();
+        e.sqrt() < f.re
+    };
+    let f = tank(
+        KernelKind::WendlandC2,
+        BoxFaces::default(),
+        vec![obs.clone()],
+    );
+    let centre = find(&f, [0.5, 0.5, 5.5]);
+    let mut checked = 0;
+    for i in 0..f.parts.len() {
+        if near_box(&f, i) {
+            assert_interior(&f, i, centre);
+            checked += 1;
+        }
+    }
+    assert!(checked > 300, "{checked} particles checked");
+    let single = tank_with(
+        BoxFaces::default(),
+        vec![obs],
+        IsphParams {
+            convex_edge_support: false,
+            ..Default::default()
+        },
+    );
+    let off_edge = find(&single, [9.5, 8.5, 4.5]);
+    let off_corner = find(&single, [9.5, 8.5, 6.5]);
+    for i in [off_edge, off_corner] {
+        assert!(
+            single.parts.rho_hat[i] < 999.0,
+            "{:?}: {}",
+            single.parts.x[i],
+            single.parts.rho_hat[i]
+        );
+    }
+}
+
 /// A thin plate (obstacle 0.2 d thick) between two lattice planes blocks every pair across it.
 #[test]
 fn thin_obstacle_blocks_interaction_across_it() {

@@ -63,6 +63,10 @@ pub(crate) struct Walls {
     tank_max: [f64; 3],
     tank_closed: [bool; 6],
     obstacles: Vec<([f64; 3], [f64; 3])>,
+    /// For each obstacle, the resolved body (`boundary = "walls"`) it is, if any.
+    obstacle_body: Vec<Option<u16>>,
+    /// Full kernel support at the obstacles' convex edges (`IsphParams::convex_edge_support`).
+    convex_edge_support: bool,
     re: f64,
     min_distance: f64,
     slip: f64,
@@ -74,6 +78,11 @@ pub(crate) struct Walls {
     cell_faces: Vec<u16>,
     cell_block_ptr: Vec<u32>,
     cell_blocks: Vec<Blocker>,
+}
+
+/// Whether `a` and `b` lie beyond opposite faces of the box along some axis.
+fn opposite_sides(a: [f64; 3], b: [f64; 3], min: [f64; 3], max: [f64; 3]) -> bool {
+    (0..3).any(|k| (a[k] <= min[k] && b[k] >= max[k]) || (b[k] <= min[k] && a[k] >= max[k]))
 }
 
 fn box_distance(x: [f64; 3], min: [f64; 3], max: [f64; 3]) -> f64 {
@@ -109,17 +118,19 @@ impl Walls {
             faces.push(WallFace::plane(point, n, FaceOwner::Tank(k as u8)));
         }
         let eps = 1e-9 * d;
-        for (oi, o) in setup.obstacles.iter().enumerate() {
+        let boxes = setup.wall_boxes();
+        for (oi, o) in boxes.iter().enumerate() {
+            let (omin, omax) = (o.0, o.1);
             for k in 0..6 {
                 let axis = k / 2;
                 let (a1, a2) = ((axis + 1) % 3, (axis + 2) % 3);
                 let mut n = [0.0; 3];
                 let c = if k % 2 == 0 {
                     n[axis] = -1.0;
-                    o.min_m[axis]
+                    omin[axis]
                 } else {
                     n[axis] = 1.0;
-                    o.max_m[axis]
+                    omax[axis]
                 };
                 // A face lying on a closed tank face with its fluid side outside the tank
                 // never meets fluid: skip it.
@@ -136,10 +147,10 @@ impl Walls {
                     p
                 };
                 let verts = vec![
-                    corner(o.min_m[a1], o.min_m[a2]),
-                    corner(o.max_m[a1], o.min_m[a2]),
-                    corner(o.max_m[a1], o.max_m[a2]),
-                    corner(o.min_m[a1], o.max_m[a2]),
+                    corner(omin[a1], omin[a2]),
+                    corner(omax[a1], omin[a2]),
+                    corner(omax[a1], omax[a2]),
+                    corner(omin[a1], omax[a2]),
                 ];
                 faces.push(WallFace::polygon(verts, n, FaceOwner::Obstacle(oi)));
             }
@@ -158,7 +169,8 @@ impl Walls {
                 orthogonal[a * nf + b] = dot(faces[a].normal, faces[b].normal).abs() < 1e-9;
             }
         }
-        let obstacles: Vec<_> = setup.obstacles.iter().map(|o| (o.min_m, o.max_m)).collect();
+        let obstacles: Vec<_> = boxes.iter().map(|o| (o.0, o.1)).collect();
+        let obstacle_body = boxes.iter().map(|o| o.2).collect();
         let mut w = Walls {
             faces,
             orthogonal,
@@ -166,6 +178,8 @@ impl Walls {
             tank_max: t.max_m,
             tank_closed: closed,
             obstacles,
+            obstacle_body,
+            convex_edge_support: setup.params.convex_edge_support,
             re,
             min_distance: setup.params.wall_min_distance_over_d * d,
             slip: setup.params.slip_ratio,
@@ -228,7 +242,11 @@ impl Walls {
         self.cell_blocks[r].iter().any(|bl| match *bl {
             Blocker::Obstacle(o) => {
                 let (mn, mx) = self.obstacles[o];
+                // With the convex-edge support, only a pair on opposite sides of the box (a
+                // thin one) is blocked; a pair around one of its convex edges sees each other,
+                // as the kernel support of a particle there holds them.
                 segment_hits_box(a, b, mn, mx)
+                    && (!self.convex_edge_support || opposite_sides(a, b, mn, mx))
             }
             Blocker::Face(f) => self.faces[f].segment_crosses(a, b),
         })
@@ -338,13 +356,22 @@ impl Walls {
         for mask in 1u8..(1u8 << near.n) {
             let mut ok = true;
             let mut non_tank = 0;
+            let mut owners = None;
             for a in 0..near.n as usize {
                 if mask & (1 << a) == 0 {
                     continue;
                 }
                 let fa = near.ids[a] as usize;
-                if !matches!(self.faces[fa].owner, FaceOwner::Tank(_)) {
+                let owner = self.faces[fa].owner;
+                if !matches!(owner, FaceOwner::Tank(_)) {
                     non_tank += 1;
+                    // Faces of one obstacle may form a product (its convex edges and corners,
+                    // below); faces of different obstacles or polygons may not.
+                    match (owners, owner) {
+                        (None, _) => owners = Some(owner),
+                        (Some(FaceOwner::Obstacle(o)), FaceOwner::Obstacle(q)) if o == q => {}
+                        _ => ok = false,
+                    }
                 }
                 for b in a + 1..near.n as usize {
                     if mask & (1 << b) != 0 && !self.orthogonal[fa * nf + near.ids[b] as usize] {
@@ -352,7 +379,8 @@ impl Walls {
                     }
                 }
             }
-            if ok && non_tank <= 1 && self.in_solid(self.transform_point(&near, mask, x)) {
+            let product_ok = non_tank <= 1 || (self.convex_edge_support && ok);
+            if ok && product_ok && self.in_solid(self.transform_point(&near, mask, x)) {
                 near.ok_masks |= 1 << mask;
             }
         }
@@ -419,12 +447,21 @@ impl Walls {
         }
     }
 
+    /// The walled resolved body (`boundary = "walls"`) that face `fi` belongs to, if any.
+    #[inline]
+    pub fn face_body(&self, fi: usize) -> Option<u16> {
+        match self.faces[fi].owner {
+            FaceOwner::Obstacle(oi) => self.obstacle_body[oi],
+            _ => None,
+        }
+    }
+
     /// Safety net (fluid-isph.md §4.3 item 8): a particle closer than the minimum distance to
-    /// a wall is put back at that distance and loses its inward normal velocity. Returns true
-    /// when it acted.
-    pub fn enforce_min_distance(&self, x: &mut [f64; 3], v: &mut [f64; 3]) -> bool {
+    /// a wall is put back at that distance and loses its inward normal velocity.
+    pub fn enforce_min_distance(&self, x: &mut [f64; 3], v: &mut [f64; 3]) -> Correction {
         let dm = self.min_distance;
         let mut acted = false;
+        let mut body = None;
         for k in 0..3 {
             if self.tank_closed[2 * k] && x[k] < self.tank_min[k] + dm {
                 x[k] = self.tank_min[k] + dm;
@@ -437,8 +474,9 @@ impl Walls {
                 acted = true;
             }
         }
-        for (mn, mx) in &self.obstacles {
+        for (oi, (mn, mx)) in self.obstacles.iter().enumerate() {
             if (0..3).all(|k| x[k] > mn[k] - dm && x[k] < mx[k] + dm) {
+                let before = *v;
                 // Push out through the face of least penetration.
                 let mut best = (f64::INFINITY, 0usize, 0.0f64);
                 for k in 0..3 {
@@ -459,6 +497,9 @@ impl Walls {
                     x[k] = mx[k] + dm;
                     v[k] = v[k].max(0.0);
                 }
+                if let Some(b) = self.obstacle_body[oi] {
+                    body = Some((b, sub(*v, before)));
+                }
                 acted = true;
             }
         }
@@ -476,6 +517,15 @@ impl Walls {
                 acted = true;
             }
         }
-        acted
+        Correction { acted, body }
     }
+}
+
+/// What the wall safety net did to one particle ([`Walls::enforce_min_distance`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Correction {
+    /// It acted: the particle was closer than the minimum distance to some wall.
+    pub acted: bool,
+    /// The walled resolved body that pushed it out, and the velocity change it gave, m/s.
+    pub body: Option<(u16, [f64; 3])>,
 }
