@@ -370,7 +370,7 @@ impl Bell {
 }
 
 /// What woke a [`Doorbell`] wait.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Wake {
     /// At least one ordinary notification arrived.
     pub rung: bool,
@@ -378,6 +378,8 @@ pub struct Wake {
     pub peer_dead: bool,
     /// A notifier was dropped (its owner is shutting down).
     pub peer_left: bool,
+    /// The roles whose heartbeat arrived (protocol minor 2).
+    pub heartbeats: Vec<crate::control::Role>,
 }
 
 /// Listening end of an event service: blocks in the kernel until rung or timed out.
@@ -407,7 +409,11 @@ impl Doorbell {
             |activation| match activation.id.as_value() {
                 EVENT_PEER_DEAD => wake.peer_dead = true,
                 EVENT_PEER_LEFT => wake.peer_left = true,
-                _ => wake.rung = true,
+                id => match control::Role::of_heartbeat(id as u64) {
+                    Some(role) if !wake.heartbeats.contains(&role) => wake.heartbeats.push(role),
+                    Some(_) => {}
+                    None => wake.rung = true,
+                },
             },
             timeout,
         );

@@ -36,7 +36,28 @@ impl Role {
             Role::Structure => 2,
         }
     }
+
+    /// Event id of this role's heartbeat on the coordinator's bell (protocol minor 2):
+    /// [`HEARTBEAT_EVENT_BASE`] + [`Role::event_code`].
+    pub fn heartbeat_code(self) -> u64 {
+        HEARTBEAT_EVENT_BASE + self.event_code()
+    }
+
+    /// The role whose heartbeat carries event id `id`, if any.
+    pub fn of_heartbeat(id: u64) -> Option<Role> {
+        [Role::Fluid, Role::Structure]
+            .into_iter()
+            .find(|r| r.heartbeat_code() == id)
+    }
 }
+
+/// Heartbeat event ids are this plus the role's event code (protocol minor 2). A coordinator
+/// of minor < 2 takes a heartbeat for an ordinary wake-up and ignores it.
+pub const HEARTBEAT_EVENT_BASE: u64 = 16;
+
+/// How often a participant of protocol minor ≥ 2 rings its heartbeat, from the moment its
+/// channels are open until it exits, whatever its solver is doing.
+pub const HEARTBEAT_INTERVAL: std::time::Duration = std::time::Duration::from_millis(500);
 
 impl std::fmt::Display for Role {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -38,7 +38,13 @@ pub const PROTOCOL_MAJOR: u32 = 1;
 /// - 1: a fluid sends [`control::Up::ReactionSpreading`] before its `Ready`; a coordinator
 ///   reads it from fluids that said minor ≥ 1 in their hello (a fluid of minor 0 does not
 ///   declare its kernel, so the undisturbed-velocity estimate is refused with it).
-pub const PROTOCOL_MINOR: u32 = 1;
+/// - 2: a participant rings the coordinator's bell with its heartbeat id
+///   ([`control::Role::heartbeat_code`]) every [`control::HEARTBEAT_INTERVAL`] while it lives;
+///   a coordinator holds a participant it has heard beat to "no heartbeat for
+///   `run.hang_floor_s`" rather than to the pace of the run (docs/protocol.md, "Deadlines").
+///   Nothing else changes: a coordinator of minor < 2 takes a heartbeat for a wake-up, and a
+///   participant of minor < 2 is judged by the pace of the run.
+pub const PROTOCOL_MINOR: u32 = 2;
 
 /// Errors of the transport and the protocol.
 #[derive(Debug, Clone, PartialEq)]

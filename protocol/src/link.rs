@@ -4,7 +4,7 @@
 //! |---|---|---|
 //! | `<role>/ctl/up`, `<role>/ctl/down` | bincode [`Up`] / [`Down`] | participant → C / C → participant |
 //! | `<role>/bell` | event | C wakes the participant |
-//! | `coordinator/bell` | event (id = role code) | participants wake C |
+//! | `coordinator/bell` | event (id = role code; heartbeat: 16 + role code) | participants wake C |
 //! | `structure/segments` | [`ElementSegment`] | structure → C, once per window (state t_n) |
 //! | `fluid/points` | [`SamplePoint`] | C → fluid |
 //! | `fluid/samples` | [`Sample`] | fluid → C, same order as the points |
@@ -72,17 +72,26 @@ pub fn participant_node(run: &RunId, role: Role) -> Result<Node<Ipc>, ProtocolEr
     node(run, role.name())
 }
 
+/// Creates the node of a participant's heartbeat thread (protocol minor 2).
+pub fn heartbeat_node(run: &RunId, role: Role) -> Result<Node<Ipc>, ProtocolError> {
+    node(run, &format!("{role}-heartbeat"))
+}
+
 fn node(run: &RunId, who: &str) -> Result<Node<Ipc>, ProtocolError> {
     let config = run.iceoryx_config()?;
     let name = NodeName::new(&format!("{who}/{run}"))
         .map_err(|e| ProtocolError::Setup(format!("node name: {e:?}")))?;
-    NodeBuilder::new()
+    let node = NodeBuilder::new()
         .config(&config)
         .name(&name)
         // Signals are handled by our own code (the coordinator forwards Ctrl-C as a shutdown).
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
-        .map_err(|e| ProtocolError::Setup(format!("node: {e:?}")))
+        .map_err(|e| ProtocolError::Setup(format!("node: {e:?}")))?;
+    // iceoryx2 opens the prefix's node counter to every user and the node's folder to the
+    // group; nothing of a run is anyone else's business.
+    let _ = crate::naming::restrict_run_files(run);
+    Ok(node)
 }
 
 /// The coordinator's doorbell, rung by every participant.
@@ -93,6 +102,22 @@ pub fn coordinator_doorbell(node: &Node<Ipc>, run: &RunId) -> Result<Doorbell, P
         side: Side::Create,
     };
     Doorbell::new(at, COORDINATOR_BELL)
+}
+
+/// The notifier a participant's heartbeat thread rings the coordinator's bell with (event id
+/// [`Role::heartbeat_code`]); opens the bell, retrying until `deadline`.
+pub fn heartbeat_bell(
+    node: &Node<Ipc>,
+    run: &RunId,
+    role: Role,
+    deadline: std::time::Instant,
+) -> Result<Bell, ProtocolError> {
+    let at = Services {
+        node,
+        run,
+        side: Side::Open { deadline },
+    };
+    Bell::new(at, COORDINATOR_BELL, role.heartbeat_code())
 }
 
 /// What the coordinator holds for one participant, independent of its role.

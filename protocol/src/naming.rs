@@ -73,6 +73,14 @@ impl RunId {
         self.0.split_once('x').and_then(|(p, _)| p.parse().ok())
     }
 
+    /// When the run was started (the id's time stamp).
+    pub fn created(&self) -> Option<std::time::SystemTime> {
+        let (_, nanos) = self.0.split_once('x')?;
+        let nanos = u128::from_str_radix(nanos, 16).ok()?;
+        let nanos = u64::try_from(nanos).ok()?;
+        std::time::UNIX_EPOCH.checked_add(std::time::Duration::from_nanos(nanos))
+    }
+
     /// 64-bit tag carried in every [`crate::wire::StepHeader`] (FNV-1a of the id).
     pub fn tag(&self) -> u64 {
         self.0.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
@@ -108,14 +116,18 @@ impl std::fmt::Display for RunId {
     }
 }
 
-/// Every file that belongs to the run with this prefix, in shared memory and in iceoryx2's root.
+/// Every file that belongs to the run with this prefix: in shared memory, in iceoryx2's root
+/// and its service and node folders, and the folders of the run's nodes
+/// (`nodes/<node id>/`, named by node id, not by prefix) with what they hold. A folder comes
+/// after its contents, so removing in order empties it first.
 fn files_with_prefix(prefix: &str) -> Vec<PathBuf> {
     let mut found = Vec::new();
+    let nodes = Path::new(IOX_ROOT).join("nodes");
     let dirs = [
         PathBuf::from(SHM_DIR),
         PathBuf::from(IOX_ROOT),
         Path::new(IOX_ROOT).join("services"),
-        Path::new(IOX_ROOT).join("nodes"),
+        nodes.clone(),
     ];
     for dir in dirs {
         let Ok(entries) = std::fs::read_dir(&dir) else {
@@ -127,12 +139,73 @@ fn files_with_prefix(prefix: &str) -> Vec<PathBuf> {
             }
         }
     }
+    let Ok(entries) = std::fs::read_dir(&nodes) else {
+        return found;
+    };
+    for entry in entries.flatten() {
+        if !entry.file_type().is_ok_and(|t| t.is_dir()) {
+            continue;
+        }
+        let Ok(inner) = std::fs::read_dir(entry.path()) else {
+            continue;
+        };
+        let (mut ours, mut others) = (Vec::new(), false);
+        for e in inner.flatten() {
+            if e.file_name().to_string_lossy().starts_with(prefix) {
+                ours.push(e.path());
+            } else {
+                others = true;
+            }
+        }
+        if !ours.is_empty() {
+            found.extend(ours);
+            if !others {
+                found.push(entry.path());
+            }
+        }
+    }
     found
 }
 
-/// Files of this run that still exist (used by tests and by the coordinator's final check).
+/// Files of this run that still exist, folders of its nodes included (used by tests and by the
+/// coordinator's final check).
 pub fn leftover_files(run: &RunId) -> Vec<PathBuf> {
     files_with_prefix(&run.prefix())
+}
+
+/// Takes the group and other permission bits off every file and folder of the run that has
+/// them and belongs to this user; returns those it could not change.
+///
+/// iceoryx2 0.10 makes every file of a run readable and writable by its owner only, with two
+/// exceptions: the prefix's node counter (`…node.<version>.global_mgmt` in shared memory, 16
+/// bytes), which it sets to mode 0666 on purpose because it is meant to be shared by every
+/// user of a prefix, and the node folders (`nodes/<node id>/`, 0750 less the umask). Neither
+/// has a setting. Our prefix is per run and every process of a run runs as the same user, so
+/// both are restricted here, right after each process creates its node (the node counter by
+/// the coordinator's first node, before any participant starts). Only group and other bits
+/// are taken off: the owner bits, which iceoryx2 uses to mark a file as initialised, stay as
+/// they are. A umask would not do: iceoryx2 sets the node counter's mode explicitly (fchmod
+/// ignores the umask), and a umask is process-wide, so it would also close the run's outputs
+/// to the group.
+pub fn restrict_run_files(run: &RunId) -> Vec<PathBuf> {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let me = unsafe { libc::geteuid() };
+    let mut failed = Vec::new();
+    for path in files_with_prefix(&run.prefix()) {
+        let Ok(meta) = std::fs::symlink_metadata(&path) else {
+            continue;
+        };
+        let mode = meta.permissions().mode() & 0o7777;
+        if meta.file_type().is_symlink() || meta.uid() != me || mode & 0o077 == 0 {
+            continue;
+        }
+        let narrowed = std::fs::Permissions::from_mode(mode & 0o700);
+        if std::fs::set_permissions(&path, narrowed).is_err() && path.exists() {
+            failed.push(path);
+        }
+    }
+    failed
 }
 
 /// Removes what iceoryx2 leaves of a finished run.
@@ -145,8 +218,29 @@ pub fn leftover_files(run: &RunId) -> Vec<PathBuf> {
 pub fn remove_run_files(run: &RunId) -> Vec<PathBuf> {
     files_with_prefix(&run.prefix())
         .into_iter()
-        .filter(|path| std::fs::remove_file(path).is_err() && path.exists())
+        .filter(|path| {
+            let removed = if path.is_dir() {
+                std::fs::remove_dir(path)
+            } else {
+                std::fs::remove_file(path)
+            };
+            removed.is_err() && path.exists()
+        })
         .collect()
+}
+
+/// Whether the coordinator that started `run` still runs: its pid exists and the process with
+/// that pid started before the run did (a later one got the pid of a dead coordinator).
+fn coordinator_alive(run: &RunId) -> bool {
+    let Some(pid) = run.coordinator_pid() else {
+        return false;
+    };
+    let Some(started) = crate::process::start_time(pid) else {
+        return false;
+    };
+    // The start time is known to the second of the boot time: allow two.
+    run.created()
+        .is_none_or(|created| started <= created + std::time::Duration::from_secs(2))
 }
 
 /// Removes the leftovers of runs whose coordinator process no longer exists (a coordinator that
@@ -154,29 +248,24 @@ pub fn remove_run_files(run: &RunId) -> Vec<PathBuf> {
 pub fn sweep_stale_runs() -> Vec<String> {
     let mut swept = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
-    for dir in [PathBuf::from(SHM_DIR), PathBuf::from(IOX_ROOT)] {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
+    for path in files_with_prefix(PREFIX_HEAD) {
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let Some(rest) = name.strip_prefix(PREFIX_HEAD) else {
             continue;
         };
-        for entry in entries.flatten() {
-            let name = entry.file_name().to_string_lossy().to_string();
-            let Some(rest) = name.strip_prefix(PREFIX_HEAD) else {
-                continue;
-            };
-            let Some((id, _)) = rest.split_once('_') else {
-                continue;
-            };
-            let _ = seen.insert(id.to_string());
-        }
+        let Some((id, _)) = rest.split_once('_') else {
+            continue;
+        };
+        let _ = seen.insert(id.to_string());
     }
     for id in seen {
         let Ok(run) = RunId::parse(&id) else {
             continue;
         };
-        let alive = run
-            .coordinator_pid()
-            .is_some_and(|pid| Path::new(&format!("/proc/{pid}")).exists());
-        if !alive {
+        if !coordinator_alive(&run) {
             let _ = remove_run_files(&run);
             swept.push(id);
         }
@@ -198,6 +287,101 @@ mod tests {
         assert_eq!(RunId::parse(a.as_str()).unwrap(), a);
         assert_eq!(a.coordinator_pid(), Some(std::process::id()));
         assert!(a.prefix().starts_with("cosim_"));
+    }
+
+    /// A run id of a coordinator that is gone: the pid of a reaped child.
+    fn dead_run() -> RunId {
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let pid = child.id();
+        let _ = child.wait().unwrap();
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .as_nanos();
+        RunId::parse(&format!("{pid}x{nanos:x}")).unwrap()
+    }
+
+    /// Lays out what a SIGKILL of every process of a run leaves: the node counter in shared
+    /// memory (mode 0666, as iceoryx2 makes it), a node monitor, and a node folder (0750) with
+    /// its tags.
+    fn fake_leftovers(run: &RunId) -> Vec<PathBuf> {
+        use std::os::unix::fs::{DirBuilderExt, PermissionsExt};
+        let p = run.prefix();
+        let nodes = Path::new(IOX_ROOT).join("nodes");
+        std::fs::DirBuilder::new()
+            .recursive(true)
+            .mode(0o750)
+            .create(&nodes)
+            .unwrap();
+        let node_dir = nodes.join(format!("9{}", run.tag()));
+        std::fs::DirBuilder::new()
+            .mode(0o750)
+            .create(&node_dir)
+            .unwrap();
+        let files = vec![
+            Path::new(SHM_DIR).join(format!("{p}9204dd_node.0_10_0.global_mgmt")),
+            nodes.join(format!("{p}1234.node_monitor")),
+            node_dir.join(format!("{p}5678.port_tag")),
+            node_dir.join(format!("{p}node.details")),
+        ];
+        for f in &files {
+            std::fs::write(f, b"x").unwrap();
+            std::fs::set_permissions(f, std::fs::Permissions::from_mode(0o666)).unwrap();
+        }
+        std::fs::set_permissions(&node_dir, std::fs::Permissions::from_mode(0o750)).unwrap();
+        let mut all = files;
+        all.push(node_dir);
+        all
+    }
+
+    #[test]
+    fn restricting_takes_group_and_other_bits_off_every_file_of_the_run() {
+        use std::os::unix::fs::PermissionsExt;
+        // A run of this process, which no concurrent sweep removes.
+        let run = RunId::generate();
+        let made = fake_leftovers(&run);
+        let mut listed = leftover_files(&run);
+        listed.sort();
+        let mut want = made.clone();
+        want.sort();
+        assert_eq!(listed, want, "leftover_files must find the node folder too");
+        assert!(restrict_run_files(&run).is_empty());
+        for f in &made {
+            let mode = std::fs::metadata(f).unwrap().permissions().mode() & 0o777;
+            assert_eq!(mode & 0o077, 0, "{} is {mode:o}", f.display());
+            assert_eq!(mode & 0o700, if f.is_dir() { 0o700 } else { 0o600 });
+        }
+        assert!(remove_run_files(&run).is_empty());
+        assert!(leftover_files(&run).is_empty());
+    }
+
+    #[test]
+    fn the_sweep_removes_what_a_killed_run_left_and_spares_a_live_one() {
+        let dead = dead_run();
+        let made = fake_leftovers(&dead);
+        // Ours is alive: a run of this process, started now.
+        let live = RunId::generate();
+        let live_made = fake_leftovers(&live);
+        // A run whose coordinator pid now belongs to a process started after it (ours, a day
+        // later): the pid was reused, the run is dead.
+        let nanos = live.created().unwrap() - std::time::Duration::from_secs(86_400);
+        let nanos = nanos
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .as_nanos();
+        let reused = RunId::parse(&format!("{}x{nanos:x}", std::process::id())).unwrap();
+        let _ = fake_leftovers(&reused);
+        // (Another coordinator starting now may sweep the dead ones first: check the files.)
+        let swept = sweep_stale_runs();
+        assert!(!swept.contains(&live.to_string()), "{swept:?}");
+        assert!(
+            made.iter().all(|f| !f.exists()),
+            "{:?}",
+            leftover_files(&dead)
+        );
+        assert!(leftover_files(&reused).is_empty());
+        assert!(live_made.iter().all(|f| f.exists()));
+        assert!(remove_run_files(&live).is_empty());
     }
 
     #[test]

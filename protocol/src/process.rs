@@ -9,6 +9,32 @@ pub fn process_state(pid: u32) -> Option<char> {
     after.trim_start().chars().next()
 }
 
+/// When a process started (from `/proc/<pid>/stat` and the boot time in `/proc/stat`, to the
+/// second of the boot time), or `None` if there is no such process.
+pub fn start_time(pid: u32) -> Option<std::time::SystemTime> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // Fields after the command name start with field 3 (state); field 22 is the start time in
+    // clock ticks after boot.
+    let ticks: u64 = stat[stat.rfind(')')? + 1..]
+        .split_whitespace()
+        .nth(19)?
+        .parse()
+        .ok()?;
+    let boot: u64 = std::fs::read_to_string("/proc/stat")
+        .ok()?
+        .lines()
+        .find_map(|l| l.strip_prefix("btime "))?
+        .trim()
+        .parse()
+        .ok()?;
+    // SAFETY: sysconf has no preconditions.
+    let hz = unsafe { libc::sysconf(libc::_SC_CLK_TCK) };
+    let hz = u64::try_from(hz).ok().filter(|&h| h > 0)?;
+    let after_boot = std::time::Duration::from_secs(ticks / hz)
+        + std::time::Duration::from_nanos((ticks % hz) * 1_000_000_000 / hz);
+    std::time::UNIX_EPOCH.checked_add(std::time::Duration::from_secs(boot) + after_boot)
+}
+
 /// Whether a process exists and has not terminated (a zombie counts as dead).
 pub fn process_alive(pid: u32) -> bool {
     matches!(process_state(pid), Some(s) if s != 'Z' && s != 'X' && s != 'x')
@@ -48,6 +74,14 @@ mod tests {
         assert!(process_alive(me));
         assert!(!process_stopped(me));
         assert!(matches!(process_state(me), Some('R') | Some('S')));
+    }
+
+    #[test]
+    fn this_process_started_in_the_past() {
+        let started = start_time(std::process::id()).expect("our own start time");
+        let now = std::time::SystemTime::now();
+        assert!(started <= now + std::time::Duration::from_secs(2));
+        assert!(now.duration_since(started).unwrap() < std::time::Duration::from_secs(86_400));
     }
 
     #[test]

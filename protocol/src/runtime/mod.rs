@@ -5,13 +5,15 @@
 //! What a solver gets for free: the command line (`--run-id ID` to join a run, `--check CASE` to
 //! validate a case without starting anything), the handshake, blocking waits with deadlines (no
 //! spinning), checks of every message header, liveness of the coordinator (a participant whose
-//! coordinator died exits instead of hanging), failure reports that reach the coordinator, and a
-//! clean shutdown that leaves no shared memory behind.
+//! coordinator died exits instead of hanging), a heartbeat that lets the coordinator tell a long
+//! window from a stopped process (`heartbeat`), failure reports that reach the coordinator, and
+//! a clean shutdown that leaves no shared memory behind.
 //!
 //! Exit codes of a participant: 0 normal shutdown, 1 solver or protocol failure, 2 invalid case
 //! or options, 3 the coordinator vanished or stopped answering.
 
 mod fluid;
+mod heartbeat;
 mod serve;
 mod structure;
 

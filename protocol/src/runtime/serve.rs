@@ -7,10 +7,12 @@ use std::time::{Duration, Instant};
 use clap::Parser;
 use iceoryx2::prelude::*;
 
+use super::heartbeat::Heartbeat;
 use super::{CheckError, Participant, Setup, SolverError, StepReport, Window, read_case_for_check};
 use crate::case::Case;
 use crate::channel::{Ipc, Outbox, Record, Side};
 use crate::control::{Done, Down, Failure, Hello, Ready, Role, Up, Welcome};
+use crate::fault::FaultKind;
 use crate::link::{FluidLink, ParticipantCommon, StructureLink, participant_node};
 use crate::naming::RunId;
 use crate::process::process_alive;
@@ -166,6 +168,8 @@ pub(crate) enum Incoming<T> {
 
 /// An open connection to the coordinator (before and after the welcome).
 pub(crate) struct Connection<L: Endpoint> {
+    // Dropped first: the heartbeat thread stops before the channels close.
+    _heartbeat: Heartbeat,
     pub run: RunId,
     pub link: L,
     coordinator_pid: Option<u32>,
@@ -175,14 +179,19 @@ pub(crate) struct Connection<L: Endpoint> {
 }
 
 impl<L: Endpoint> Connection<L> {
-    /// Opens the run's services (created by the coordinator).
-    fn open(run: RunId) -> Result<Connection<L>, Exit> {
+    /// Opens the run's services (created by the coordinator) and starts the heartbeat.
+    fn open(run: RunId, who: &'static str) -> Result<Connection<L>, Exit> {
         let node = participant_node(&run, L::ROLE).map_err(setup_exit)?;
-        let side = Side::Open {
-            deadline: Instant::now() + OPEN_TIMEOUT,
+        let deadline = Instant::now() + OPEN_TIMEOUT;
+        let link = L::open(&node, &run, Side::Open { deadline }).map_err(setup_exit)?;
+        let faults = crate::fault::requested();
+        let heartbeat = if crate::fault::armed_from(&faults, FaultKind::NoHeartbeat, u64::MAX) {
+            Heartbeat::none()
+        } else {
+            Heartbeat::start(&run, L::ROLE, deadline, who)
         };
-        let link = L::open(&node, &run, side).map_err(setup_exit)?;
         Ok(Connection {
+            _heartbeat: heartbeat,
             coordinator_pid: run.coordinator_pid(),
             run,
             link,
@@ -315,8 +324,8 @@ pub(crate) struct Session<L: Endpoint> {
 
 impl<L: Endpoint> Session<L> {
     /// Opens the run's services, says hello and waits for the welcome.
-    pub fn connect(run: RunId, solver: &str, version: &str) -> Result<Session<L>, Exit> {
-        let mut conn = Connection::<L>::open(run)?;
+    pub fn connect(run: RunId, solver: &'static str, version: &str) -> Result<Session<L>, Exit> {
+        let mut conn = Connection::<L>::open(run, solver)?;
         conn.send_up(&Up::Hello(Hello {
             role: L::ROLE,
             protocol_minor: PROTOCOL_MINOR,
@@ -373,6 +382,8 @@ impl<L: Endpoint> Session<L> {
 /// snapshots, `Ready`, and `Done` after each window.
 pub(crate) struct Publisher<'s, L: Endpoint> {
     session: &'s Session<L>,
+    /// Faults injected for the tests (`crate::fault`).
+    faults: Vec<(FaultKind, u64)>,
     /// Windows done.
     pub step: u64,
     /// Topology epoch of the data sent (a fluid's stays 0).
@@ -395,6 +406,7 @@ impl<'s, L: Endpoint> Publisher<'s, L> {
         solver.probes(&mut probes);
         Publisher {
             session,
+            faults: crate::fault::requested(),
             step: 0,
             epoch: 0,
             probes,
@@ -436,6 +448,11 @@ impl<'s, L: Endpoint> Publisher<'s, L> {
         at: Option<u64>,
     ) -> Result<(), Exit> {
         if self.session.snapshot_due(self.step) {
+            if let Some(window) = at
+                && crate::fault::armed_from(&self.faults, FaultKind::SlowSnapshots, window)
+            {
+                std::thread::sleep(crate::fault::SLOW_SNAPSHOT);
+            }
             fill(&mut self.records);
             self.send(&self.session.conn.link.common().snapshot, &self.records, at)?;
         }
@@ -467,6 +484,9 @@ impl<'s, L: Endpoint> Publisher<'s, L> {
         };
         let started = Instant::now();
         let report = advance(&window).map_err(|e| conn.fail(Some(self.step), &e))?;
+        if crate::fault::armed(&self.faults, FaultKind::SlowWindow, self.step) {
+            std::thread::sleep(crate::fault::SLOW_WINDOW);
+        }
         let advance_s = started.elapsed().as_secs_f64();
         let reporting = Instant::now();
         self.step += 1;
