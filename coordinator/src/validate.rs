@@ -108,6 +108,27 @@ fn run_and_physics(case: &Case, p: &mut Problems) {
     }
     p.positive("run.step_timeout_s", r.step_timeout_s);
     p.positive("run.handshake_timeout_s", r.handshake_timeout_s);
+    if !(r.hang_factor > 1.0 && r.hang_factor.is_finite()) {
+        p.add(
+            "run.hang_factor",
+            format!(
+                "must be a number above 1 (a window may take this many times the slowest so \
+                 far), got {}",
+                r.hang_factor
+            ),
+        );
+    }
+    let beat = protocol::control::HEARTBEAT_INTERVAL.as_secs_f64();
+    if !(r.hang_floor_s >= 2.0 * beat && r.hang_floor_s.is_finite()) {
+        p.add(
+            "run.hang_floor_s",
+            format!(
+                "must be at least {} s (two heartbeat intervals), got {}",
+                2.0 * beat,
+                r.hang_floor_s
+            ),
+        );
+    }
     let _ = p.finite3("physics.gravity_m_s2", case.physics.gravity_m_s2);
     p.positive(
         "physics.water_density_kg_m3",

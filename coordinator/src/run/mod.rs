@@ -13,6 +13,7 @@
 //!  8 S, F -> C done(n), probes, snapshots -> C writes outputs, starts n+1 or shuts down
 //! ```
 
+mod deadline;
 mod peers;
 mod window;
 
@@ -210,6 +211,7 @@ fn execute(
         structure: None,
         doorbell,
         interrupted: options.interrupted.clone(),
+        pace: deadline::Pace::new(deadline::HangRule::of(&loaded.case.run)),
     };
     // Services first, then the processes that open them.
     for spec in specs {
@@ -294,6 +296,8 @@ fn start_peer(
         queue: VecDeque::new(),
         exit: None,
         reported: String::new(),
+        heard: None,
+        beats: false,
     })
 }
 

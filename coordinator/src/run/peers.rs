@@ -15,10 +15,14 @@ use protocol::link::{CoordinatorFluidLink, CoordinatorStructureLink};
 use protocol::process::{process_stopped, signal_name};
 use std::os::unix::process::ExitStatusExt;
 
+use super::deadline::Pace;
 use crate::launch::ParticipantSpec;
 
 /// Longest single sleep in a wait, so liveness and Ctrl-C are noticed quickly.
 const WAIT_SLICE: Duration = Duration::from_millis(100);
+/// A pass through the wait loop that took longer than this (ten sleeps) means that the
+/// coordinator itself was not running.
+const OWN_STALL: Duration = Duration::from_secs(1);
 
 /// Why the run stopped early.
 #[derive(Debug, Clone)]
@@ -58,6 +62,10 @@ pub struct Peer {
     pub exit: Option<ExitStatus>,
     /// Name and version from its hello.
     pub reported: String,
+    /// When the coordinator last heard from it (a message or a heartbeat).
+    pub heard: Option<Instant>,
+    /// Whether it sends heartbeats (one has arrived: protocol minor 2).
+    pub beats: bool,
 }
 
 impl Peer {
@@ -127,6 +135,8 @@ pub struct Fleet {
     pub doorbell: Doorbell,
     /// Set by the Ctrl-C handler.
     pub interrupted: Arc<AtomicBool>,
+    /// The pace of the run, for the hang rule.
+    pub pace: Pace,
 }
 
 impl Fleet {
@@ -152,8 +162,12 @@ impl Fleet {
         if let Some(s) = &self.structure {
             inbound.push((Role::Structure, drain(&s.link.common.up, &s.peer)?));
         }
+        let now = Instant::now();
         for (role, messages) in inbound {
             let peer = self.peer_mut(role);
+            if !messages.is_empty() {
+                peer.heard = Some(now);
+            }
             for m in messages {
                 if let Up::Failure(f) = &m {
                     let at = f
@@ -186,6 +200,13 @@ impl Fleet {
         self.peer_mut(role).label()
     }
 
+    fn peer_opt(&mut self, role: Role) -> Option<&mut Peer> {
+        match role {
+            Role::Fluid => self.fluid.as_mut().map(|f| &mut f.peer),
+            Role::Structure => self.structure.as_mut().map(|s| &mut s.peer),
+        }
+    }
+
     fn peer_mut(&mut self, role: Role) -> &mut Peer {
         match role {
             Role::Fluid => &mut self.fluid.as_mut().expect("fluid peer present").peer,
@@ -200,8 +221,9 @@ impl Fleet {
     }
 
     /// Waits until `poll` yields a value. Sleeps in the kernel between checks; stops the run on a
-    /// failure report, a dead participant, Ctrl-C, or when `deadline` passes (naming the
-    /// participants in `waiting_on`, and saying if a process is stopped, e.g. by SIGSTOP).
+    /// failure report, a dead participant, Ctrl-C, when `timeout` passes, or when a participant
+    /// in `waiting_on` is taken for hung by the hang rule (`deadline`); a deadline names the
+    /// participants in `waiting_on` and says if a process is stopped, e.g. by SIGSTOP.
     pub fn wait<T>(
         &mut self,
         what: &str,
@@ -209,7 +231,12 @@ impl Fleet {
         timeout: Duration,
         mut poll: impl FnMut(&mut Fleet) -> Result<Option<T>, Stop>,
     ) -> Result<T, Stop> {
-        let deadline = Instant::now() + timeout;
+        let started = Instant::now();
+        let mut deadline = started + timeout;
+        // Silence counts from the start of the wait at the earliest: the coordinator may have
+        // been busy with outputs while heartbeats queued up unread.
+        let mut quiet_from = started;
+        let mut tick = started;
         loop {
             self.pump()?;
             if let Some(v) = poll(self)? {
@@ -223,21 +250,19 @@ impl Fleet {
                 });
             }
             let now = Instant::now();
+            let gap = now - tick;
+            if gap > OWN_STALL {
+                // The coordinator itself did not run (Ctrl-Z, starved of CPU): that time counts
+                // against nobody.
+                deadline += gap;
+                quiet_from = now;
+                self.pace.forgive(gap);
+            }
+            tick = now;
             if now >= deadline {
-                let mut who = Vec::new();
-                let mut stopped = false;
-                for role in waiting_on {
-                    let peer = self.peer_mut(*role);
-                    stopped |= process_stopped(peer.child.id());
-                    who.push(peer.label());
-                }
-                let note = if stopped {
-                    " (its process is stopped, e.g. by SIGSTOP)"
-                } else {
-                    ""
-                };
+                let (who, note) = self.describe(waiting_on);
                 return Err(Stop {
-                    who: who.join(" and "),
+                    who,
                     reason: format!(
                         "did not deliver {what} within {:.1} s{note} (run.step_timeout_s)",
                         timeout.as_secs_f64()
@@ -245,10 +270,78 @@ impl Fleet {
                     interrupted: false,
                 });
             }
-            self.doorbell
+            if let Some(why) = self.hung(waiting_on, now, quiet_from) {
+                let (who, note) = self.describe(waiting_on);
+                return Err(Stop {
+                    who,
+                    reason: format!(
+                        "did not deliver {what} within {:.1} s{note}: {why}",
+                        (now - started).as_secs_f64()
+                    ),
+                    interrupted: false,
+                });
+            }
+            let wake = self
+                .doorbell
                 .wait(WAIT_SLICE.min(deadline - now))
                 .map_err(|e| Stop::coordinator(format!("waiting: {e}")))?;
+            let heard = Instant::now();
+            for role in wake.heartbeats {
+                if let Some(peer) = self.peer_opt(role) {
+                    peer.beats = true;
+                    peer.heard = Some(heard);
+                }
+            }
         }
+    }
+
+    /// Why a participant in `waiting_on` is taken for hung at `now`, if one is (the hang rule,
+    /// `deadline`): silent for `run.hang_floor_s` with heartbeats, past the pace of the run
+    /// without.
+    fn hung(&mut self, waiting_on: &[Role], now: Instant, quiet_from: Instant) -> Option<String> {
+        let rule = *self.pace.rule();
+        let overdue = self.pace.overdue_at();
+        for role in waiting_on {
+            let peer = self.peer_mut(*role);
+            if peer.beats {
+                let since = peer.heard.map_or(quiet_from, |h| h.max(quiet_from));
+                if now - since >= rule.floor {
+                    return Some(format!(
+                        "no heartbeat for {:.1} s (run.hang_floor_s)",
+                        rule.floor.as_secs_f64()
+                    ));
+                }
+            } else if let Some((at, why)) = overdue
+                && now >= at
+            {
+                return Some(format!(
+                    "no heartbeat from it, and the window ran past {:.1} s, the larger of \
+                     run.hang_floor_s and run.hang_factor = {} × the slowest window like it \
+                     ({:.3} s)",
+                    why.limit.as_secs_f64(),
+                    why.factor,
+                    why.slowest.as_secs_f64()
+                ));
+            }
+        }
+        None
+    }
+
+    /// The labels of `roles`' participants, and a note if one of their processes is stopped.
+    fn describe(&mut self, roles: &[Role]) -> (String, &'static str) {
+        let mut who = Vec::new();
+        let mut stopped = false;
+        for role in roles {
+            let peer = self.peer_mut(*role);
+            stopped |= process_stopped(peer.child.id());
+            who.push(peer.label());
+        }
+        let note = if stopped {
+            " (its process is stopped, e.g. by SIGSTOP)"
+        } else {
+            ""
+        };
+        (who.join(" and "), note)
     }
 
     /// Takes the first queued message of a role that `select` accepts.
@@ -295,6 +388,12 @@ impl Fleet {
             };
             if alive == Some(true) {
                 let _ = self.send(role, &message);
+            }
+        }
+        // A stopped process cannot read its shutdown: no grace for it.
+        for peer in self.peers_mut() {
+            if process_stopped(peer.child.id()) {
+                peer.kill();
             }
         }
         let deadline = Instant::now() + grace;

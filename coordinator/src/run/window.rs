@@ -9,6 +9,7 @@ use protocol::control::{Done, ReactionSpreading, Up};
 use protocol::naming::RunId;
 use protocol::wire::StepHeader;
 
+use super::deadline::WindowKind;
 use super::peers::{Fleet, Stop};
 use super::{Ledger, RunOptions};
 use crate::case_file::LoadedCase;
@@ -81,6 +82,12 @@ pub(super) fn step_all(
 ) -> Result<(), Stop> {
     let mut s = Scheme::open(loaded, options, run, fleet, ledger, started, drag_source)?;
     for n in 0..s.n_steps {
+        let kind = if protocol::control::snapshot_due(n + 1, s.snapshot_every, s.n_steps) {
+            WindowKind::Snapshot
+        } else {
+            WindowKind::Plain
+        };
+        fleet.pace.begin(n, kind);
         let mut w = s.begin(n);
         s.receive_segments(fleet, ledger, &w)?; // 1
         s.clear_window();
@@ -95,6 +102,7 @@ pub(super) fn step_all(
         momentum(ledger, &s.totals, &s.buffers.reactions);
         let output_s = s.write_outputs(fleet, ledger, &w, &reports.probes)?; // 8
         s.close_window(ledger, &w, &reports, output_s);
+        fleet.pace.end();
     }
     s.finish(loaded, ledger)
 }
