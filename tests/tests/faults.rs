@@ -1,9 +1,15 @@
 //! Fault injection (`COSIM_FAULT`, protocol/src/fault.rs): a NaN injected into a fluid sample, a
 //! point load or a particle velocity stops the run with one line naming the participant, the
 //! quantity and the step; the outputs written so far stay readable and the summary says
-//! "failed". Coarse coupled paper case (d = 20 mm).
+//! "failed". Coarse coupled paper case (d = 20 mm). And a stopped solver in the README's main
+//! job (the same case at its own d = 10 mm).
 
-use integration_tests::{Csv, Scratch, case, coordinator, summary};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+use integration_tests::{
+    Csv, Scratch, alive, case, children_of, cmdline, coordinator, signal, summary,
+};
 
 fn run_with_fault(fault: &str, end_time: &str) -> (String, Scratch) {
     let out = Scratch::new("fault");
@@ -67,4 +73,56 @@ fn nan_in_a_particle_velocity_is_caught_by_the_fluid() {
     assert!(err.contains("fluid participant fluid-proc"), "{err}");
     assert!(err.contains("velocity"), "{err}");
     assert!(err.contains("at step 60"), "{err}");
+}
+
+/// The README's main job (cases/paper_prism_unresolved as it stands, d = 10 mm, its own
+/// `run.step_timeout_s` = 600 s): SIGSTOP of the fluid after 30 windows ends the run with the
+/// deadline error, naming it and saying it is stopped, within 10 s of the stop.
+#[test]
+fn a_stopped_solver_of_the_main_job_is_found_within_10_s() {
+    let out = Scratch::new("main-stop");
+    let mut child = coordinator()
+        .arg("run")
+        .arg(case("paper_prism_unresolved"))
+        .arg("--out")
+        .arg(out.path())
+        .arg("--quiet")
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while std::fs::read_to_string(out.join("forces.csv")).map_or(0, |t| t.lines().count()) < 30 {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        assert!(started.elapsed() < Duration::from_secs(300), "no steps");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let fluid = children_of(child.id())
+        .into_iter()
+        .find(|p| cmdline(*p).contains("fluid-proc"))
+        .expect("the fluid process");
+    signal(fluid, libc::SIGSTOP);
+    let stopped = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if stopped.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            panic!("the run did not end within 30 s of the stop");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let took = stopped.elapsed();
+    let mut err = String::new();
+    let _ = std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err);
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(took < Duration::from_secs(10), "{took:?}: {err}");
+    assert!(
+        err.contains("fluid participant fluid-proc")
+            && err.contains("did not deliver")
+            && err.contains("stopped"),
+        "{err}"
+    );
+    assert!(!alive(fluid));
+    assert_eq!(summary(out.path())["status"], "failed");
 }

@@ -130,9 +130,16 @@ fn shear_profile_with_ramped_surface() {
     assert!((r + drag).abs() <= 1e-12 * drag);
 }
 
-/// Starts a long run in the background and waits until it is stepping (forces.csv has rows).
-fn start_long_run(out: &Scratch, timeout_s: f64) -> (std::process::Child, u32, u32) {
-    let mut child = coordinator()
+/// Starts a long run of the uniform-flow case in the background with extra `--set`s and an
+/// optional `COSIM_FAULT`, and waits until it is stepping (forces.csv has rows); returns the
+/// coordinator and the fluid and structure pids.
+fn start_long_run(
+    out: &Scratch,
+    set: &[&str],
+    fault: Option<&str>,
+) -> (std::process::Child, u32, u32) {
+    let mut cmd = coordinator();
+    let _ = cmd
         .arg("run")
         .arg(case("uniform_flow_fixed_member"))
         .arg("--out")
@@ -144,10 +151,14 @@ fn start_long_run(out: &Scratch, timeout_s: f64) -> (std::process::Child, u32, u
             "--set",
             "output.vtk_interval_s=0",
         ])
-        .args(["--set", &format!("run.step_timeout_s={timeout_s}")])
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("coordinator starts");
+        .stderr(Stdio::piped());
+    for s in set {
+        let _ = cmd.args(["--set", s]);
+    }
+    if let Some(f) = fault {
+        let _ = cmd.env("COSIM_FAULT", f);
+    }
+    let mut child = cmd.spawn().expect("coordinator starts");
     let pid = child.id();
     let started = Instant::now();
     loop {
@@ -174,6 +185,31 @@ fn start_long_run(out: &Scratch, timeout_s: f64) -> (std::process::Child, u32, u
         .find(|p| cmdline(**p).contains("rigid-structure"))
         .expect("structure child");
     (child, fluid, structure)
+}
+
+/// The run id a participant was started with (`--run-id ID` on its command line).
+fn run_id_of(participant: u32) -> protocol::naming::RunId {
+    let line = cmdline(participant);
+    let id = line
+        .split_whitespace()
+        .skip_while(|a| *a != "--run-id")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no --run-id in `{line}`"));
+    protocol::naming::RunId::parse(id).unwrap()
+}
+
+/// The files and folders of a run that someone other than their owner may read, write or
+/// enter, with their modes.
+fn open_to_others(run: &protocol::naming::RunId) -> Vec<String> {
+    use std::os::unix::fs::PermissionsExt;
+    protocol::naming::leftover_files(run)
+        .into_iter()
+        .filter_map(|p| {
+            // (a file may go between the listing and the look)
+            let mode = std::fs::symlink_metadata(&p).ok()?.permissions().mode() & 0o777;
+            (mode & 0o077 != 0).then(|| format!("{:o} {}", mode, p.display()))
+        })
+        .collect()
 }
 
 /// Waits for the coordinator to exit within `limit`; returns its status and stderr.
@@ -235,7 +271,7 @@ fn assert_clean_failure(out: &Scratch, coordinator_pid: u32, other: u32, stderr:
 #[test]
 fn fluid_killed_mid_run_stops_the_run_cleanly() {
     let out = Scratch::new("kill");
-    let (child, fluid, structure) = start_long_run(&out, 30.0);
+    let (child, fluid, structure) = start_long_run(&out, &[], None);
     let pid = child.id();
     signal(fluid, libc::SIGKILL);
     let (status, err, took) = finish(child, Duration::from_secs(5));
@@ -254,17 +290,22 @@ fn fluid_killed_mid_run_stops_the_run_cleanly() {
     );
 }
 
-/// Issue acceptance (c): SIGSTOP of the structure → deadline error, same guarantees.
+/// Issue acceptance (c): SIGSTOP of the structure → deadline error, same guarantees. With the
+/// default `run.step_timeout_s` (120 s): the silent heartbeat ends the run within
+/// `run.hang_floor_s` (5 s) of the stop, well inside the 10 s asked for.
 #[test]
 fn stopped_participant_hits_the_deadline() {
     let out = Scratch::new("stop");
-    let (child, fluid, structure) = start_long_run(&out, 1.0);
+    let (child, fluid, structure) = start_long_run(&out, &[], None);
     let pid = child.id();
     signal(structure, libc::SIGSTOP);
-    let (status, err, _) = finish(child, Duration::from_secs(10));
+    let (status, err, took) = finish(child, Duration::from_secs(20));
     assert_eq!(status.code(), Some(1), "{err}");
+    assert!(took < Duration::from_secs(10), "{took:?}: {err}");
     assert!(
-        err.contains("did not deliver") && err.contains("stopped"),
+        err.contains("did not deliver")
+            && err.contains("stopped")
+            && err.contains("no heartbeat for 5.0 s (run.hang_floor_s)"),
         "{err}"
     );
     assert!(!alive(structure), "the stopped participant was not killed");
@@ -277,11 +318,127 @@ fn stopped_participant_hits_the_deadline() {
     );
 }
 
+/// A participant that sends no heartbeat (as one of protocol minor < 2; `no_heartbeat` fault)
+/// is judged by the pace of the run: stopped, it is found once its window has run
+/// `run.hang_floor_s`, ten times the slowest window here being far less.
+#[test]
+fn stopped_participant_without_heartbeat_hits_the_pace_deadline() {
+    let out = Scratch::new("stop-nobeat");
+    let (child, fluid, structure) = start_long_run(&out, &[], Some("no_heartbeat@0"));
+    let pid = child.id();
+    signal(fluid, libc::SIGSTOP);
+    let (status, err, took) = finish(child, Duration::from_secs(20));
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(took < Duration::from_secs(10), "{took:?}: {err}");
+    assert!(
+        err.contains("stopped")
+            && err.contains("no heartbeat from it")
+            && err.contains("run.hang_factor"),
+        "{err}"
+    );
+    assert!(!alive(fluid), "the stopped participant was not killed");
+    assert_clean_failure(
+        &out,
+        pid,
+        structure,
+        &err,
+        "fluid participant prescribed-flow",
+    );
+}
+
+/// The fixed `run.step_timeout_s` stays the upper bound when the hang rule would wait longer.
+#[test]
+fn step_timeout_stays_the_upper_bound() {
+    let out = Scratch::new("stop-timeout");
+    let set = ["run.step_timeout_s=1", "run.hang_floor_s=60"];
+    let (child, fluid, structure) = start_long_run(&out, &set, None);
+    signal(structure, libc::SIGSTOP);
+    let (status, err, took) = finish(child, Duration::from_secs(20));
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(took < Duration::from_secs(5), "{took:?}: {err}");
+    assert!(
+        err.contains("within 1.0 s (its process is stopped, e.g. by SIGSTOP) (run.step_timeout_s)"),
+        "{err}"
+    );
+    assert!(!alive(structure) && !alive(fluid));
+}
+
+/// Runs the uniform-flow case to the end with `--set`s and `COSIM_FAULT`; returns its output
+/// and how long it took.
+fn run_with_fault(name: &str, set: &[&str], fault: &str) -> (std::process::Output, Duration) {
+    let out = Scratch::new(name);
+    let mut cmd = coordinator();
+    let _ = cmd
+        .arg("run")
+        .arg(case("uniform_flow_fixed_member"))
+        .arg("--out")
+        .arg(out.path())
+        .arg("--quiet")
+        .env("COSIM_FAULT", fault);
+    for s in set {
+        let _ = cmd.args(["--set", s]);
+    }
+    let t = Instant::now();
+    let o = cmd.output().expect("coordinator runs");
+    (o, t.elapsed())
+}
+
+/// A tight hang rule (1 s floor, factor 2 over windows of a millisecond) and a window that
+/// takes 2.5 s (`slow_window`): a participant whose heartbeat goes on is slow, not hung, and
+/// the run completes; without heartbeats the same window is taken for a hang, which shows the
+/// rule was armed.
+#[test]
+fn a_long_window_with_heartbeat_is_not_taken_for_a_hang() {
+    let set = [
+        "run.end_time_s=0.05",
+        "run.hang_floor_s=1",
+        "run.hang_factor=2",
+        "run.hang_after_windows=3",
+        "output.vtk_interval_s=0",
+    ];
+    let (o, took) = run_with_fault("slow-beat", &set, "slow_window@30");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        took >= Duration::from_millis(2500),
+        "{took:?}: the fault did not act"
+    );
+    let (o, _) = run_with_fault("slow-nobeat", &set, "slow_window@30,no_heartbeat@0");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("run.hang_factor") && err.contains("at step 30"),
+        "{err}"
+    );
+}
+
+/// Snapshot windows are compared with snapshot windows only: without heartbeats, under a
+/// tight rule, snapshots that take 1.5 s (`slow_snapshots`) against plain windows of a
+/// millisecond do not stop the run, neither the first (bounded by the step timeout only) nor
+/// the later ones (2 × the first).
+#[test]
+fn slow_snapshot_windows_are_not_taken_for_a_hang() {
+    let set = [
+        "run.end_time_s=0.04",
+        "run.hang_floor_s=1",
+        "run.hang_factor=2",
+        "run.hang_after_windows=3",
+        "output.vtk_interval_s=0.01",
+    ];
+    let (o, took) = run_with_fault("slow-snap", &set, "slow_snapshots@1,no_heartbeat@0");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        took >= Duration::from_secs(6),
+        "{took:?}: the fault did not act on the 4 snapshot windows"
+    );
+}
+
 /// Ctrl-C (SIGINT to the coordinator) ends the run cleanly with status "interrupted".
 #[test]
 fn interrupt_shuts_down_in_order() {
     let out = Scratch::new("sigint");
-    let (child, fluid, structure) = start_long_run(&out, 30.0);
+    let (child, fluid, structure) = start_long_run(&out, &[], None);
     let pid = child.id();
     signal(pid, libc::SIGINT);
     let (status, err, _) = finish(child, Duration::from_secs(5));
@@ -291,13 +448,20 @@ fn interrupt_shuts_down_in_order() {
     assert!(files_of_coordinator(pid).is_empty());
 }
 
-/// A killed coordinator: its participants notice and exit instead of hanging, and the next run
-/// sweeps what the dead run left in shared memory.
+/// A killed coordinator: its participants notice and exit instead of hanging; no file of the
+/// run is open to other users, neither while it runs nor what the SIGKILL leaves (the node
+/// counter); and the next run sweeps what the dead run left.
 #[test]
 fn killed_coordinator_does_not_leave_participants_hanging() {
     let out = Scratch::new("orphan");
-    let (child, fluid, structure) = start_long_run(&out, 30.0);
+    let (child, fluid, structure) = start_long_run(&out, &[], None);
     let pid = child.id();
+    let run = run_id_of(fluid);
+    assert!(
+        protocol::naming::leftover_files(&run).len() > 10,
+        "the run's files are not where they are looked for"
+    );
+    assert_eq!(open_to_others(&run), Vec::<String>::new(), "while running");
     signal(pid, libc::SIGKILL);
     let _ = finish(child, Duration::from_secs(2));
     let t = Instant::now();
@@ -308,6 +472,8 @@ fn killed_coordinator_does_not_leave_participants_hanging() {
         !alive(fluid) && !alive(structure),
         "participants outlived their coordinator"
     );
+    // (another test's coordinator may sweep them at any moment: whatever is left is checked)
+    assert_eq!(open_to_others(&run), Vec::<String>::new(), "after the kill");
     // another run sweeps the dead run's leftovers
     let out2 = Scratch::new("orphan-next");
     let o = run_case(
@@ -316,6 +482,10 @@ fn killed_coordinator_does_not_leave_participants_hanging() {
         &["run.end_time_s=0.002"],
     );
     assert!(o.status.success());
+    assert_eq!(
+        protocol::naming::leftover_files(&run),
+        Vec::<std::path::PathBuf>::new()
+    );
     assert!(
         files_of_coordinator(pid).is_empty(),
         "{:?}",
