@@ -243,6 +243,39 @@ fn coordinator_alive(run: &RunId) -> bool {
         .is_none_or(|created| started <= created + std::time::Duration::from_secs(2))
 }
 
+/// Removes the files of a run whose coordinator is gone once no node of the run is alive any
+/// more, waiting up to 1 s for the others to go; returns whether it did. A participant that
+/// outlived its coordinator calls it after its own nodes are gone, so the last one out leaves
+/// nothing behind (two that leave at the same moment both remove, which is harmless). If
+/// another process of the run lives on (stopped, hung), the next `coordinator run` sweeps
+/// ([`sweep_stale_runs`]).
+pub fn remove_orphaned_run(run: &RunId) -> bool {
+    use iceoryx2::prelude::{CallbackProgression, Node, NodeState};
+    if coordinator_alive(run) {
+        return false;
+    }
+    let Ok(config) = run.iceoryx_config() else {
+        return false;
+    };
+    let give_up = std::time::Instant::now() + std::time::Duration::from_secs(1);
+    loop {
+        let mut others = false;
+        let listed = Node::<crate::channel::Ipc>::list(&config, |state| {
+            if !matches!(state, NodeState::Dead(_)) {
+                others = true;
+            }
+            CallbackProgression::Continue
+        });
+        if listed.is_ok() && !others {
+            return remove_run_files(run).is_empty();
+        }
+        if listed.is_err() || std::time::Instant::now() >= give_up {
+            return false;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+}
+
 /// Removes the leftovers of runs whose coordinator process no longer exists (a coordinator that
 /// was killed with SIGKILL cannot clean up after itself). Returns the run ids swept.
 pub fn sweep_stale_runs() -> Vec<String> {

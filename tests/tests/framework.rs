@@ -448,9 +448,8 @@ fn interrupt_shuts_down_in_order() {
     assert!(files_of_coordinator(pid).is_empty());
 }
 
-/// A killed coordinator: its participants notice and exit instead of hanging; no file of the
-/// run is open to other users, neither while it runs nor what the SIGKILL leaves (the node
-/// counter); and the next run sweeps what the dead run left.
+/// A killed coordinator: its participants notice and exit instead of hanging, the last one out
+/// removes the run's files, and no file of the run is open to other users while it runs.
 #[test]
 fn killed_coordinator_does_not_leave_participants_hanging() {
     let out = Scratch::new("orphan");
@@ -472,10 +471,33 @@ fn killed_coordinator_does_not_leave_participants_hanging() {
         !alive(fluid) && !alive(structure),
         "participants outlived their coordinator"
     );
+    assert_eq!(
+        protocol::naming::leftover_files(&run),
+        Vec::<std::path::PathBuf>::new(),
+        "the participants left files of the run behind"
+    );
+}
+
+/// A run whose every process is killed (SIGKILL) cleans up nothing: what it leaves (shared
+/// memory, static files, node folders) is open to its owner only, and the next `coordinator
+/// run` sweeps all of it.
+#[test]
+fn a_run_killed_outright_is_swept_by_the_next() {
+    let out = Scratch::new("killed");
+    let (child, fluid, structure) = start_long_run(&out, &[], None);
+    let pid = child.id();
+    let run = run_id_of(fluid);
+    for p in [fluid, structure, pid] {
+        signal(p, libc::SIGKILL);
+    }
+    let _ = finish(child, Duration::from_secs(2));
+    let t = Instant::now();
+    while (alive(fluid) || alive(structure)) && t.elapsed() < Duration::from_secs(2) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
     // (another test's coordinator may sweep them at any moment: whatever is left is checked)
     assert_eq!(open_to_others(&run), Vec::<String>::new(), "after the kill");
-    // another run sweeps the dead run's leftovers
-    let out2 = Scratch::new("orphan-next");
+    let out2 = Scratch::new("killed-next");
     let o = run_case(
         &case("uniform_flow_fixed_member"),
         out2.path(),

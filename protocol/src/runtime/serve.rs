@@ -87,9 +87,16 @@ pub(crate) fn run_participant(
 ) -> ExitCode {
     let result = match parse_cli() {
         Ok(Mode::Check(path)) => check_mode(&path, check),
-        Ok(Mode::Join(run)) => match serve(run) {
+        Ok(Mode::Join(run)) => match serve(run.clone()) {
             Ok(()) => return ExitCode::SUCCESS,
-            Err(exit) => exit,
+            Err(exit) => {
+                if exit.code == EXIT_ORPHANED {
+                    // Our nodes are gone by now; if the coordinator died and we are the last
+                    // of the run, nobody else will remove its files before the next run.
+                    let _ = crate::naming::remove_orphaned_run(&run);
+                }
+                exit
+            }
         },
         Err(exit) => exit,
     };
