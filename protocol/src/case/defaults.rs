@@ -8,9 +8,10 @@ pub fn step_timeout_s() -> f64 {
 pub fn handshake_timeout_s() -> f64 {
     60.0
 }
-/// Windows of the same kind vary by less than this within a run: the PPE iteration count of
-/// the paper case peaks at about 3 × its mean at the impact, and a fracture re-assembly costs a
-/// few structural steps (docs/protocol.md, "Deadlines").
+/// Windows of one kind vary far less within a run: in the README's main job (d = 10 mm, on
+/// 2 cores shared with other jobs) the slowest PPE solve took 5 × the mean and the PPE
+/// iterations peaked at 1.3 × their mean; the rest is room for a fracture's re-assembly and a
+/// busier machine (docs/protocol.md, "Deadlines").
 pub fn hang_factor() -> f64 {
     10.0
 }
