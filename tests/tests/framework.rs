@@ -638,11 +638,19 @@ fn malformed_cases_are_refused_before_anything_starts() {
         assert_eq!(c.status.code(), Some(2), "check, edit {i}");
     }
     // a bad override is refused the same way
-    let out = dir.join("out-set");
-    let o = run_case(&case("uniform_flow_fixed_member"), &out, &["run.dt_s=0"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("run.dt_s"));
-    assert!(!out.exists());
+    for (set, key) in [
+        ("run.dt_s=0", "run.dt_s"),
+        ("run.hang_factor=1", "run.hang_factor"),
+        ("run.hang_floor_s=0.5", "run.hang_floor_s"),
+        ("run.hang_after_windows=-1", "run.hang_after_windows"),
+    ] {
+        let out = dir.join("out-set");
+        let o = run_case(&case("uniform_flow_fixed_member"), &out, &[set]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{set}: {err}");
+        assert!(err.contains(key), "{set}: {err}");
+        assert!(!out.exists());
+    }
 }
 
 /// An output folder that holds a previous run is not overwritten by accident.
