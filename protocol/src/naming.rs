@@ -235,8 +235,12 @@ fn coordinator_alive(run: &RunId) -> bool {
     let Some(pid) = run.coordinator_pid() else {
         return false;
     };
-    let Some(started) = crate::process::start_time(pid) else {
+    if !Path::new(&format!("/proc/{pid}")).exists() {
         return false;
+    }
+    // A start time that cannot be read proves nothing: the process counts as the coordinator.
+    let Some(started) = crate::process::start_time(pid) else {
+        return true;
     };
     // The start time is known to the second of the boot time: allow two.
     run.created()
