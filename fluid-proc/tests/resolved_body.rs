@@ -91,6 +91,16 @@ fn submerged_box_buoyancy_equals_rho_g_v_with(boundary: BodyBoundary) {
     }
     // Solid particles never move, and a fully wetted body has no free-surface particle.
     let v = f.particles();
+    if boundary == BodyBoundary::Walls {
+        // The water stays at rest around the walled box: without the images through its convex
+        // edges (`convex_edge_support`), it flowed into the edges at 0.5 m/s (docs/isph.md §3).
+        let vmax = v
+            .velocities_m_s
+            .iter()
+            .map(|u| (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt())
+            .fold(0.0, f64::max);
+        assert!(vmax < 1e-3, "the water moves at {vmax} m/s");
+    }
     for i in 0..v.id.len() {
         if v.kind[i] != fluid_proc::ParticleKind::Fluid {
             assert!(!v.free_surface[i]);
