@@ -11,6 +11,13 @@
 
 use serde::Deserialize;
 
+pub mod defaults;
+mod finite;
+mod probe;
+
+pub use finite::non_finite_floats;
+pub use probe::{Component, Probe, ProbeKind};
+
 /// A whole case file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -482,120 +489,6 @@ impl Default for Coupling {
     }
 }
 
-/// Vector component selector for probes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Component {
-    /// x.
-    X,
-    /// y.
-    Y,
-    /// z.
-    Z,
-    /// Euclidean norm.
-    Magnitude,
-}
-
-impl Component {
-    /// Picks the component of a vector.
-    pub fn of(self, v: [f64; 3]) -> f64 {
-        match self {
-            Component::X => v[0],
-            Component::Y => v[1],
-            Component::Z => v[2],
-            Component::Magnitude => (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
-        }
-    }
-}
-
-/// `[[probe]]`: one column of `probes.csv`: `name`, `kind` and the kind's own keys.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(try_from = "toml::Table")]
-pub struct Probe {
-    /// Column name.
-    pub name: String,
-    /// What it measures.
-    pub kind: ProbeKind,
-}
-
-impl TryFrom<toml::Table> for Probe {
-    type Error = String;
-
-    // serde cannot combine `flatten` with `deny_unknown_fields`, so the name is taken out here and
-    // the rest must match one kind exactly.
-    fn try_from(mut table: toml::Table) -> Result<Self, Self::Error> {
-        let name = match table.remove("name") {
-            Some(toml::Value::String(name)) => name,
-            Some(other) => return Err(format!("`name` must be a string, got {other}")),
-            None => return Err("missing key `name`".into()),
-        };
-        let kind = ProbeKind::deserialize(toml::Value::Table(table))
-            .map_err(|e| format!("probe `{name}`: {}", e.to_string().trim()))?;
-        Ok(Probe { name, kind })
-    }
-}
-
-/// The quantity a probe measures.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ProbeKind {
-    /// Fluid: furthest x of the connected water body, m.
-    SurgeFront,
-    /// Fluid: height of the water at the back wall (x ≤ `x_max_m`), m.
-    ColumnHeight {
-        /// Width of the band at the back wall, m.
-        x_max_m: f64,
-    },
-    /// Fluid: pressure at a point, Pa.
-    Pressure {
-        /// Position, m.
-        position_m: [f64; 3],
-    },
-    /// Fluid: pressure the water exerts at a point on a face of a resolved body, Pa: the
-    /// average of the water particles near the point only. `pressure` there would average the
-    /// body's solid particles in, whose pressure inside the body is the PPE's continuation,
-    /// not the water's (docs/isph.md §6.4).
-    FacePressure {
-        /// The `[[fluid.resolved_body]]` whose face the point lies on.
-        body: String,
-        /// Position on the face (within d/2 of it), m.
-        position_m: [f64; 3],
-    },
-    /// Fluid: velocity component at a point, m/s.
-    Velocity {
-        /// Position, m.
-        position_m: [f64; 3],
-        /// Component.
-        component: Component,
-    },
-    /// Structure: displacement component of a point of a member, m.
-    Displacement {
-        /// Member name.
-        member: String,
-        /// Position along the member, 0 = start, 1 = end.
-        eta: f64,
-        /// Component.
-        component: Component,
-    },
-    /// Structure: centre of mass of a member (all its pieces after fracture), m.
-    Centroid {
-        /// Member name.
-        member: String,
-        /// Component.
-        component: Component,
-    },
-}
-
-impl ProbeKind {
-    /// Which participant computes this probe.
-    pub fn role(&self) -> crate::Role {
-        match self {
-            ProbeKind::Displacement { .. } | ProbeKind::Centroid { .. } => crate::Role::Structure,
-            _ => crate::Role::Fluid,
-        }
-    }
-}
-
 /// `[output]`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -680,17 +573,25 @@ impl Case {
         Case::from_table(value)
     }
 
-    /// Builds a case from a parsed table; an error names the key.
+    /// Builds a case from a parsed table; an error names the key (for a missing or unknown
+    /// key, the key itself: `fluid.particle_diameter_m`, `probe[2].positon_m`). A non-finite
+    /// float anywhere in the table is refused first.
     pub fn from_table(table: toml::Table) -> Result<Case, crate::ProtocolError> {
+        if let Some((key, value)) = non_finite_floats(&table).into_iter().next() {
+            return Err(crate::ProtocolError::Case(format!(
+                "key `{key}`: {}",
+                finite::reason(value)
+            )));
+        }
         let value = toml::Value::Table(table);
         serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
-            let inner = e.into_inner().to_string();
-            let inner = inner.trim().trim_end_matches('\n').to_string();
-            if path == "." || path.is_empty() {
-                crate::ProtocolError::Case(inner)
+            let message = e.into_inner().message().trim().to_string();
+            let (key, reason) = key_and_reason(&path, &message);
+            if key.is_empty() {
+                crate::ProtocolError::Case(reason)
             } else {
-                crate::ProtocolError::Case(format!("key `{path}`: {inner}"))
+                crate::ProtocolError::Case(format!("key `{key}`: {reason}"))
             }
         })
     }
@@ -726,87 +627,46 @@ impl Case {
     }
 }
 
-/// Default values, each with its source (also listed in docs/case-format.md).
-pub mod defaults {
-    use super::{AxialDrag, ReactionSpread, SampledVelocity, Support, Upstream};
-
-    /// Generous for the paper case (one 128 000-particle step takes about a second).
-    pub fn step_timeout_s() -> f64 {
-        120.0
+/// The key and reason of a schema error at serde path `path` (`.` = the top level): a missing
+/// or unknown key, or a key named by a probe's own reader (``key `x`: …``), is appended to the
+/// path, so that the key named is the one that is wrong.
+fn key_and_reason(path: &str, message: &str) -> (String, String) {
+    let parent = if path == "." { "" } else { path };
+    let join = |child: &str| {
+        if parent.is_empty() {
+            child.to_string()
+        } else {
+            format!("{parent}.{child}")
+        }
+    };
+    let between = |text: &str, prefix: &str| {
+        text.strip_prefix(prefix)
+            .and_then(|r| r.split_once('`'))
+            .map(|(k, rest)| (k.to_string(), rest.to_string()))
+    };
+    if let Some((key, rest)) = between(message, "key `")
+        && let Some(reason) = rest.strip_prefix(": ")
+    {
+        return (join(&key), reason.to_string());
     }
-    /// Solvers may build large initial states.
-    pub fn handshake_timeout_s() -> f64 {
-        60.0
+    if let Some((key, _)) = between(message, "missing field `") {
+        return (join(&key), "required key is missing".into());
     }
-    /// Paper Tables 1–2.
-    pub fn gravity_m_s2() -> [f64; 3] {
-        [0.0, 0.0, -9.8]
+    if let Some((key, rest)) = between(message, "unknown field `") {
+        // serde's path already ends with the unknown key.
+        let key = if parent == key || parent.ends_with(&format!(".{key}")) {
+            parent.to_string()
+        } else {
+            join(&key)
+        };
+        let expected = rest.trim_start_matches(',').trim();
+        let reason = match expected {
+            "there are no fields" => "unknown key (this table takes no keys)".to_string(),
+            e => format!("unknown key, {e}"),
+        };
+        return (key, reason);
     }
-    /// Paper Table 1.
-    pub fn water_density_kg_m3() -> f64 {
-        1000.0
-    }
-    /// Paper Table 1.
-    pub fn kinematic_viscosity_m2_s() -> f64 {
-        1.0e-6
-    }
-    /// The built-in ISPH solver.
-    pub fn fluid_solver() -> String {
-        "fluid-proc".into()
-    }
-    /// The built-in ASI-Gauss solver.
-    pub fn structure_solver() -> String {
-        "structure-proc".into()
-    }
-    /// `true`.
-    pub fn yes() -> bool {
-        true
-    }
-    /// `1.0`.
-    pub fn one() -> f64 {
-        1.0
-    }
-    /// Global x as the section's x' reference.
-    pub fn orientation() -> [f64; 3] {
-        [1.0, 0.0, 0.0]
-    }
-    /// A member end is free unless the case says otherwise.
-    pub fn support_free() -> Support {
-        Support::Free
-    }
-    /// Paper section 4 (1): sampled along a fixed direction.
-    pub fn upstream() -> Upstream {
-        Upstream::Fixed
-    }
-    /// Paper section 4 (1): −X, the dam-break flow direction.
-    pub fn upstream_direction() -> [f64; 3] {
-        [-1.0, 0.0, 0.0]
-    }
-    /// Paper section 6.
-    pub fn axial_drag() -> AxialDrag {
-        AxialDrag::AfterFracture
-    }
-    /// `section`: eq. (24) over the member's cross-section (the paper's centroid for members
-    /// no wider than d). The literal centroid cut the 5.1 force at d = 5 mm to a third of the
-    /// d = 10 mm value; over the section the two agree within 2 %
-    /// (docs/paper-reproduction.md, "5.1 at the paper's resolution").
-    pub fn reaction_spread() -> ReactionSpread {
-        ReactionSpread::Section
-    }
-    /// `paper`: eq. (19) as written. The `undisturbed` estimate (docs/coupling.md) measures
-    /// better but not yet within the acceptance of issue #16 (3 % in the towed-member test),
-    /// which the issue sets for making it the default.
-    pub fn sampled_velocity() -> SampledVelocity {
-        SampledVelocity::Paper
-    }
-    /// Paper eq. (20).
-    pub fn lambda_surface() -> f64 {
-        0.5
-    }
-    /// Paper eq. (20).
-    pub fn lambda_inner() -> f64 {
-        0.9
-    }
+    (parent.to_string(), message.to_string())
 }
 
 #[cfg(test)]
@@ -849,13 +709,54 @@ mod tests {
 
     #[test]
     fn unknown_keys_are_named_with_their_path() {
-        let text = minimal().replace("particle_diameter_m", "particle_diametr_m");
-        let err = Case::parse(&text).unwrap_err().to_string();
-        assert!(err.contains("fluid"), "{err}");
-        assert!(err.contains("particle_diametr_m"), "{err}");
-        let text = minimal().replace("eta = 1.0", "eta = 1.0\nspeed = 3");
-        let err = Case::parse(&text).unwrap_err().to_string();
-        assert!(err.contains("speed"), "{err}");
+        let err = |text: String| Case::parse(&text).unwrap_err().to_string();
+        let e = err(minimal().replace("particle_diameter_m", "particle_diametr_m"));
+        assert!(
+            e.starts_with("key `fluid.particle_diametr_m`: unknown key"),
+            "{e}"
+        );
+        let e = err(minimal().replace("eta = 1.0", "eta = 1.0\nspeed = 3"));
+        assert!(e.starts_with("key `probe[1].speed`: unknown key"), "{e}");
+        // A kind without keys of its own refuses any.
+        let e = err(minimal().replace("\"surge_front\"", "\"surge_front\"\npositon_m = 1"));
+        assert!(
+            e.starts_with("key `probe[0].positon_m`: unknown key"),
+            "{e}"
+        );
+        let e = err(minimal() + "\n[extra]\nx = 1\n");
+        assert!(e.starts_with("key `extra`: unknown key"), "{e}");
+    }
+
+    #[test]
+    fn missing_keys_and_probe_values_are_named() {
+        let err = |text: String| Case::parse(&text).unwrap_err().to_string();
+        let e = err(minimal().replace("particle_diameter_m = 0.01", ""));
+        assert!(
+            e.starts_with("key `fluid.particle_diameter_m`: required key"),
+            "{e}"
+        );
+        let e = err(minimal().replace("eta = 1.0", ""));
+        assert!(e.starts_with("key `probe[1].eta`: required key"), "{e}");
+        let e = err(minimal().replace("eta = 1.0", "eta = \"end\""));
+        assert!(e.starts_with("key `probe[1].eta`: invalid type"), "{e}");
+        let e = err(minimal().replace("\"surge_front\"", "\"surge\""));
+        assert!(
+            e.starts_with("key `probe[0].kind`: unknown probe kind"),
+            "{e}"
+        );
+        let e = err(minimal().replace("name = \"front\"", "name = 3"));
+        assert!(e.starts_with("key `probe[0].name`: invalid type"), "{e}");
+    }
+
+    #[test]
+    fn non_finite_floats_are_refused_with_their_key() {
+        let e = Case::parse(&minimal().replace("eta = 1.0", "eta = nan"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("key `probe[1].eta`: must be a finite number"),
+            "{e}"
+        );
     }
 
     #[test]
