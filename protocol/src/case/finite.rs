@@ -2,7 +2,7 @@
 //! them, so they are refused wherever they appear (solver options included), naming the key.
 
 /// Every non-finite float in `table` with its key path (`output.reference[0].compare_to_s`,
-/// `member[1].start_m[2]`), in document order of the parsed table.
+/// `member[1].start_m[2]`), in the table's key order.
 pub fn non_finite_floats(table: &toml::Table) -> Vec<(String, f64)> {
     let mut found = Vec::new();
     for (key, value) in table {

@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 
 use protocol::case::Case;
 
+mod syntax;
+
 /// One problem with a case: ``<file>: key `<key>`: <reason>``.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CaseError {
@@ -55,12 +57,8 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedCase, Vec<CaseErr
     };
     let text = std::fs::read_to_string(path).map_err(|e| err("", format!("cannot read: {e}")))?;
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].lines().count().max(1))
-            .map(|l| format!("line {l}: "))
-            .unwrap_or_default();
-        err("", format!("{line}invalid TOML: {}", e.message()))
+        let (key, reason) = syntax::describe(&text, &e);
+        err(&key, reason)
     })?;
     let mut errors = Vec::new();
     for item in overrides {
@@ -71,6 +69,17 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedCase, Vec<CaseErr
                 reason: format!("in --set {item}: {reason}"),
             });
         }
+    }
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    // Every non-finite float, not only the first the typed parse would refuse.
+    for (key, value) in protocol::case::non_finite_floats(&table) {
+        errors.push(CaseError {
+            file: file.clone(),
+            key,
+            reason: format!("must be a finite number, got {value}"),
+        });
     }
     if !errors.is_empty() {
         return Err(errors);
@@ -246,5 +255,24 @@ mod tests {
         let (_d, path) = write("[run]\ndt_s = 1e-3\nend_time_s = = 2\n");
         let e = load(&path, &[]).unwrap_err();
         assert!(e[0].reason.starts_with("line 3"), "{}", e[0]);
+        assert_eq!(e[0].key, "run.end_time_s", "{}", e[0]);
+        let (_d, path) = write(&(case() + "[run]\ndt_s = 1e-3\n"));
+        let e = load(&path, &[]).unwrap_err();
+        assert_eq!(e[0].key, "run", "{}", e[0]);
+        assert!(e[0].reason.contains("duplicate table `[run]`"), "{}", e[0]);
+    }
+
+    #[test]
+    fn every_non_finite_float_is_named() {
+        let (_d, path) = write(&case());
+        let set = [
+            "run.end_time_s=inf".to_string(),
+            "member.prism.start_m=[0.5, nan, 0.0]".to_string(),
+        ];
+        let e = load(&path, &set).unwrap_err();
+        let mut keys: Vec<&str> = e.iter().map(|e| e.key.as_str()).collect();
+        keys.sort();
+        assert_eq!(keys, ["member[0].start_m[1]", "run.end_time_s"], "{e:?}");
+        assert!(e.iter().all(|e| e.reason.contains("finite")), "{e:?}");
     }
 }
