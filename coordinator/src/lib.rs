@@ -85,12 +85,21 @@ fn check_references(loaded: &LoadedCase) -> Vec<CaseError> {
                 reason: format!("no probe named `{}`", r.probe),
             });
         }
-        if !(r.time_scale_s.is_finite() && r.value_scale.is_finite() && r.value_offset.is_finite())
-        {
+        if !(r.time_scale_s.is_finite() && r.time_scale_s > 0.0) {
             errors.push(CaseError {
                 file: file.clone(),
-                key: key.clone(),
-                reason: "scales and offset must be finite".into(),
+                key: format!("{key}.time_scale_s"),
+                reason: format!(
+                    "must be a positive number of seconds, got {}",
+                    r.time_scale_s
+                ),
+            });
+        }
+        if !(r.value_scale.is_finite() && r.value_scale != 0.0) {
+            errors.push(CaseError {
+                file: file.clone(),
+                key: format!("{key}.value_scale"),
+                reason: format!("must be a non-zero number, got {}", r.value_scale),
             });
         }
         if !(r.max_lead_s.is_finite() && r.max_lead_s >= 0.0) {

@@ -7,6 +7,8 @@ use protocol::case::{Case, ProbeKind};
 
 use crate::case_file::CaseError;
 
+pub mod limits;
+
 /// Collects problems as (key, reason) pairs.
 struct Problems {
     file: String,
@@ -51,8 +53,13 @@ impl Problems {
             return;
         }
         if !box_inside(min, max, tank) {
+            let corner = if point_inside(min, tank) {
+                "max_m"
+            } else {
+                "min_m"
+            };
             self.add(
-                key.to_string(),
+                format!("{key}.{corner}"),
                 format!(
                     "{what} [{min:?}, {max:?}] is outside the tank [{:?}, {:?}]",
                     tank.tank.min_m, tank.tank.max_m
@@ -63,6 +70,14 @@ impl Problems {
 }
 
 const TOL: f64 = 1e-9;
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn norm(v: [f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
 
 fn point_inside(p: [f64; 3], case: &Case) -> bool {
     (0..3).all(|k| p[k] >= case.tank.min_m[k] - TOL && p[k] <= case.tank.max_m[k] + TOL)
@@ -84,6 +99,7 @@ pub fn validate(case: &Case, file: &str) -> Vec<CaseError> {
     structure(case, &mut p);
     coupling(case, &mut p);
     probes(case, &mut p);
+    limits::check(case, &mut p);
     if !case.has_fluid() && !case.has_structure() {
         p.add(
             "",
@@ -193,7 +209,7 @@ fn fluid(case: &Case, p: &mut Problems) {
         p.inside_box(&key, w.min_m, w.max_m, case, "water block");
         if d > 0.0 && (0..3).any(|k| w.max_m[k] - w.min_m[k] < d) {
             p.add(
-                key,
+                format!("{key}.max_m"),
                 format!("water block thinner than one particle diameter ({d} m) in some direction"),
             );
         }
@@ -298,10 +314,23 @@ fn structure(case: &Case, p: &mut Problems) {
                 format!("no [[material]] named `{}`", m.material),
             );
         }
-        if p.finite3(format!("{key}.orientation"), m.orientation)
-            && m.orientation.iter().all(|v| *v == 0.0)
-        {
-            p.add(format!("{key}.orientation"), "must be a non-zero vector");
+        if p.finite3(format!("{key}.orientation"), m.orientation) {
+            let (o, a) = (m.orientation, sub(m.end_m, m.start_m));
+            let cross = [
+                o[1] * a[2] - o[2] * a[1],
+                o[2] * a[0] - o[0] * a[2],
+                o[0] * a[1] - o[1] * a[0],
+            ];
+            if o.iter().all(|v| *v == 0.0) {
+                p.add(format!("{key}.orientation"), "must be a non-zero vector");
+            } else if norm(cross) <= 1e-9 * norm(o) * norm(a) && norm(a) > 0.0 {
+                p.add(
+                    format!("{key}.orientation"),
+                    format!(
+                        "{o:?} is parallel to the member axis; it must point across the member"
+                    ),
+                );
+            }
         }
     }
     if let Some(s) = &case.structure {
@@ -545,7 +574,7 @@ mod tests {
             (
                 "max_m = [0.5, 0.5, 0.2]",
                 "max_m = [1.5, 0.5, 0.2]",
-                "fluid.water[0]",
+                "fluid.water[0].max_m",
             ),
             (
                 "end_m = [0.7, 0.25, 0.3]",
@@ -568,6 +597,43 @@ mod tests {
                 "member[0].section.width_m",
             ),
             ("max_m = [1, 0.5, 1]", "max_m = [1, -0.5, 1]", "tank.max_m"),
+            // Sizes and counts far outside the tank or any run.
+            (
+                "width_m = 0.05",
+                "width_m = 1e30",
+                "member[0].section.width_m",
+            ),
+            (
+                "particle_diameter_m = 0.01",
+                "particle_diameter_m = 1e-7",
+                "fluid.particle_diameter_m",
+            ),
+            ("dt_s = 1e-3", "dt_s = 1e-300", "run.end_time_s"),
+            (
+                "dt_s = 1e-3",
+                "dt_s = 1e-3\nstep_timeout_s = 1e30",
+                "run.step_timeout_s",
+            ),
+            (
+                "material = \"wood\"",
+                "material = \"wood\"\nasi_members = 4000000000",
+                "member[0].asi_members",
+            ),
+            (
+                "material = \"wood\"",
+                "material = \"wood\"\norientation = [0, 0, -2]",
+                "member[0].orientation",
+            ),
+            (
+                "[tank]",
+                "[coupling]\nsub_member_length_m = 1e-9\n[tank]",
+                "coupling.sub_member_length_m",
+            ),
+            (
+                "[tank]",
+                "[coupling]\nupstream_distance_widths = 1e6\n[tank]",
+                "coupling.upstream_distance_widths",
+            ),
         ];
         for (from, to, key) in cases {
             let found = problems(|s| s.replacen(from, to, 1));
