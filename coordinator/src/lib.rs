@@ -40,7 +40,35 @@ pub fn prepare(
     path: &Path,
     overrides: &[String],
 ) -> Result<(LoadedCase, Vec<ParticipantSpec>), Vec<CaseError>> {
-    let mut loaded = case_file::load(path, overrides)?;
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        vec![CaseError {
+            file: path.display().to_string(),
+            key: String::new(),
+            reason: format!("cannot read: {e}"),
+        }]
+    })?;
+    let loaded = check_case(path, &text, overrides)?;
+    let specs = launch::participants(&loaded)?;
+    let errors: Vec<CaseError> = specs
+        .iter()
+        .flat_map(|s| launch::check_with_solver(s, &loaded))
+        .collect();
+    if !errors.is_empty() {
+        return Err(errors);
+    }
+    Ok((loaded, specs))
+}
+
+/// The coordinator's own checks of the case text of the file at `path`: TOML syntax, overrides,
+/// the schema (types, unknown and missing keys, non-finite numbers), values, sizes and counts
+/// (`validate`) and the reference data. Everything `coordinator check` does before it asks the
+/// solvers (`--check`); in-process and without side effects.
+pub fn check_case(
+    path: &Path,
+    text: &str,
+    overrides: &[String],
+) -> Result<LoadedCase, Vec<CaseError>> {
+    let mut loaded = case_file::parse(path, text, overrides)?;
     if let Ok(abs) = loaded.dir.canonicalize() {
         loaded.dir = abs;
     }
@@ -52,15 +80,7 @@ pub fn prepare(
     if !errors.is_empty() {
         return Err(errors);
     }
-    let specs = launch::participants(&loaded)?;
-    let errors: Vec<CaseError> = specs
-        .iter()
-        .flat_map(|s| launch::check_with_solver(s, &loaded))
-        .collect();
-    if !errors.is_empty() {
-        return Err(errors);
-    }
-    Ok((loaded, specs))
+    Ok(loaded)
 }
 
 /// `[[output.reference]]`: the probe must exist (declared, or a resolved body's force column)
@@ -115,7 +135,11 @@ fn check_references(loaded: &LoadedCase) -> Vec<CaseError> {
             errors.push(CaseError {
                 file: file.clone(),
                 key: format!("{key}.compare_to_s"),
-                reason: format!("must be later than compare_from_s = {a} s, got {b} s"),
+                reason: format!(
+                    "must be later than {key}.compare_from_s = {} s, got {} s",
+                    validate::limits::num(a),
+                    validate::limits::num(b)
+                ),
             });
         }
         if let Err(reason) = output::reference::load(&loaded.dir, r) {

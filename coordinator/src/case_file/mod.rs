@@ -47,6 +47,19 @@ pub struct LoadedCase {
 
 /// Reads, overrides and parses a case file.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedCase, Vec<CaseError>> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        vec![CaseError {
+            file: path.display().to_string(),
+            key: String::new(),
+            reason: format!("cannot read: {e}"),
+        }]
+    })?;
+    parse(path, &text, overrides)
+}
+
+/// Overrides and parses the text of the case file at `path` (which gives the error messages their
+/// file and the case its folder; it is not read).
+pub fn parse(path: &Path, text: &str, overrides: &[String]) -> Result<LoadedCase, Vec<CaseError>> {
     let file = path.display().to_string();
     let err = |key: &str, reason: String| {
         vec![CaseError {
@@ -55,9 +68,8 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedCase, Vec<CaseErr
             reason,
         }]
     };
-    let text = std::fs::read_to_string(path).map_err(|e| err("", format!("cannot read: {e}")))?;
-    let mut table: toml::Table = toml::from_str(&text).map_err(|e| {
-        let (key, reason) = syntax::describe(&text, &e);
+    let mut table: toml::Table = toml::from_str(text).map_err(|e| {
+        let (key, reason) = syntax::describe(text, &e);
         err(&key, reason)
     })?;
     let mut errors = Vec::new();

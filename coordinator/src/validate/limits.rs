@@ -102,6 +102,18 @@ fn fluid(case: &Case, p: &mut Problems) {
         return;
     }
     let (min, max) = (case.tank.min_m, case.tank.max_m);
+    if let Some((largest, _)) = tank_size(case)
+        && d > largest
+    {
+        p.add(
+            "fluid.particle_diameter_m",
+            format!(
+                "{} m is larger than the tank (tank.min_m = {min:?}, tank.max_m = {max:?})",
+                num(d)
+            ),
+        );
+        return;
+    }
     if tank_size(case).is_some() {
         for (k, axis) in ["x", "y", "z"].iter().enumerate() {
             let n = (max[k] - min[k]) / d;
@@ -109,7 +121,8 @@ fn fluid(case: &Case, p: &mut Problems) {
                 p.add(
                     "fluid.particle_diameter_m",
                     format!(
-                        "the tank spans {n:.3e} particle diameters ({} m) along {axis}; at most \
+                        "the tank (tank.min_m = {min:?}, tank.max_m = {max:?}) spans {n:.3e} \
+                         particle diameters ({} m) along {axis}; at most \
                          {MAX_DIAMETERS_PER_AXIS:e}",
                         num(d)
                     ),

@@ -48,7 +48,9 @@ impl Problems {
         if (0..3).any(|k| max[k] <= min[k]) {
             self.add(
                 format!("{key}.max_m"),
-                format!("{what}: max_m {max:?} must exceed min_m {min:?} in every direction"),
+                format!(
+                    "{what}: {key}.max_m {max:?} must exceed {key}.min_m {min:?} in every direction"
+                ),
             );
             return;
         }
@@ -60,16 +62,21 @@ impl Problems {
             };
             self.add(
                 format!("{key}.{corner}"),
-                format!(
-                    "{what} [{min:?}, {max:?}] is outside the tank [{:?}, {:?}]",
-                    tank.tank.min_m, tank.tank.max_m
-                ),
+                format!("{what} [{min:?}, {max:?}] is outside {}", the_tank(tank)),
             );
         }
     }
 }
 
 const TOL: f64 = 1e-9;
+
+/// The tank with its keys, for messages about things outside it.
+fn the_tank(case: &Case) -> String {
+    format!(
+        "the tank (tank.min_m = {:?}, tank.max_m = {:?})",
+        case.tank.min_m, case.tank.max_m
+    )
+}
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -118,7 +125,8 @@ fn run_and_physics(case: &Case, p: &mut Problems) {
             "run.end_time_s",
             format!(
                 "{} s is shorter than one step (run.dt_s = {} s)",
-                r.end_time_s, r.dt_s
+                limits::num(r.end_time_s),
+                limits::num(r.dt_s)
             ),
         );
     }
@@ -210,7 +218,11 @@ fn fluid(case: &Case, p: &mut Problems) {
         if d > 0.0 && (0..3).any(|k| w.max_m[k] - w.min_m[k] < d) {
             p.add(
                 format!("{key}.max_m"),
-                format!("water block thinner than one particle diameter ({d} m) in some direction"),
+                format!(
+                    "water block thinner than one particle diameter (fluid.particle_diameter_m = \
+                     {} m) in some direction",
+                    limits::num(d)
+                ),
             );
         }
     }
@@ -295,7 +307,11 @@ fn structure(case: &Case, p: &mut Problems) {
                 if !point_inside(point, case) {
                     p.add(
                         format!("{key}.{end}"),
-                        format!("member `{}` point {point:?} is outside the tank", m.name),
+                        format!(
+                            "member `{}` point {point:?} is outside {}",
+                            m.name,
+                            the_tank(case)
+                        ),
                     );
                 }
             }
@@ -359,7 +375,7 @@ fn structure(case: &Case, p: &mut Problems) {
                 p.add(
                     format!("{key}.factor"),
                     format!(
-                        "has {} entries but time_s has {}",
+                        "has {} entries but {key}.time_s has {}; they pair up",
                         l.factor.len(),
                         l.time_s.len()
                     ),
@@ -480,7 +496,10 @@ fn probes(case: &Case, p: &mut Problems) {
             }
             ProbeKind::Pressure { position_m } | ProbeKind::Velocity { position_m, .. } => {
                 if !point_inside(*position_m, case) {
-                    p.add(format!("{key}.position_m"), "is outside the tank");
+                    p.add(
+                        format!("{key}.position_m"),
+                        format!("{position_m:?} is outside {}", the_tank(case)),
+                    );
                 }
             }
             ProbeKind::FacePressure { body, position_m } => {
