@@ -139,10 +139,38 @@ fn setup_of(case: &Case) -> Result<StructureSetup, CheckError> {
         params,
         prescribed_loads,
     };
-    setup
-        .validate()
-        .map_err(|e| CheckError::new("structure", e.to_string()))?;
+    setup.validate().map_err(|e| setup_check_error(&e))?;
     Ok(setup)
+}
+
+/// A setup error under the case key it is about: the library's `members[2] (post).section`
+/// is the case's `member[2].section`, `params.…` is `structure.options.…`; other quantities
+/// (walls, the model as a whole) under `structure`.
+fn setup_check_error(e: &structure_proc::StructureError) -> CheckError {
+    let key = match e {
+        structure_proc::StructureError::InvalidSetup { quantity, .. } => case_key(quantity),
+        _ => None,
+    };
+    CheckError::new(key.unwrap_or_else(|| "structure".into()), e.to_string())
+}
+
+fn case_key(quantity: &str) -> Option<String> {
+    if let Some(rest) = quantity.strip_prefix("members[") {
+        let (index, rest) = rest.split_once(']')?;
+        let rest = rest.trim_start();
+        let rest = match rest.strip_prefix('(') {
+            Some(named) => named.split_once(')')?.1,
+            None => rest,
+        };
+        return Some(format!("member[{index}]{rest}"));
+    }
+    if let Some(rest) = quantity.strip_prefix("prescribed_loads[") {
+        return Some(format!("structure.load[{rest}"));
+    }
+    if let Some(rest) = quantity.strip_prefix("params.") {
+        return Some(format!("{OPTIONS}.{rest}"));
+    }
+    (quantity == "gravity_m_s2").then(|| "physics.gravity_m_s2".into())
 }
 
 fn probes_of(case: &Case) -> (Vec<String>, Vec<Probe>) {
@@ -192,7 +220,7 @@ impl Participant for AsiGaussParticipant {
             Err(e) => return vec![e],
         };
         match Structure::new(setup) {
-            Err(e) => vec![CheckError::new("structure", e.to_string())],
+            Err(e) => vec![setup_check_error(&e)],
             Ok(s) => match s.check_time_step(case.run.dt_s) {
                 Ok(()) => Vec::new(),
                 Err(e) => vec![CheckError::new("run.dt_s", e.to_string())],

@@ -397,6 +397,7 @@ impl StructureSetup {
         for (i, m) in self.members.iter().enumerate() {
             validate_member(i, m)?;
         }
+        self.validate_counts()?;
         for (i, w) in self.walls.iter().enumerate() {
             validate_wall(i, w)?;
         }
@@ -420,6 +421,65 @@ impl StructureSetup {
                 ));
             }
             validate_history(&q, &l.history)?;
+        }
+        Ok(())
+    }
+}
+
+/// Most elements of one structure: building the model of 2e5 elements takes over a second
+/// (release build), and a check must answer within one.
+pub const MAX_ELEMENTS: f64 = 1e5;
+/// Most contact spheres of one structure: placing 2e5 spheres and finding their initial
+/// overlaps takes 0.6 s (release build), and the time grows faster than the count.
+pub const MAX_CONTACT_SPHERES: f64 = 1e5;
+
+impl StructureSetup {
+    /// The element count and, with contact on, the contact-sphere count (the placement of
+    /// `contact::ContactSystem`, computed without building anything) against their limits, so
+    /// that a setup whose model would take minutes or all memory to build is refused at once.
+    fn validate_counts(&self) -> Result<(), StructureError> {
+        let p = &self.params;
+        let c = &p.contact;
+        let (mut elements, mut spheres) = (0.0, 0.0);
+        for (i, m) in self.members.iter().enumerate() {
+            let q = format!("members[{i}] ({})", m.name);
+            let n_asi = m.asi_members.unwrap_or(p.asi_members_per_member) as f64;
+            let n_el = 2.0 * n_asi;
+            elements += n_el;
+            if elements > MAX_ELEMENTS {
+                return Err(setup_error(
+                    format!("{q}.asi_members"),
+                    n_asi,
+                    format!("the members need more than {MAX_ELEMENTS:e} elements"),
+                ));
+            }
+            if !c.enabled {
+                continue;
+            }
+            let (w, d) = (m.section.width_m, m.section.depth_m);
+            let length = norm3(&[
+                m.end_m[0] - m.start_m[0],
+                m.end_m[1] - m.start_m[1],
+                m.end_m[2] - m.start_m[2],
+            ]);
+            let r = w.min(d) / (2.0 * c.spheres_across as f64);
+            let across = (w / (2.0 * r)).round().max(1.0) * (d / (2.0 * r)).round().max(1.0);
+            let along = (length / n_el / (c.sphere_spacing_over_radius * r))
+                .ceil()
+                .max(1.0);
+            spheres += n_el * along * across;
+            if spheres > MAX_CONTACT_SPHERES {
+                let side = if d < w { "depth_m" } else { "width_m" };
+                return Err(setup_error(
+                    format!("{q}.section.{side}"),
+                    format!("{w} x {d} m"),
+                    format!(
+                        "contact would place more than {MAX_CONTACT_SPHERES:e} spheres (radius \
+                         min(width, depth) / (2 spheres_across) = {r:e} m along a {length} m \
+                         member); check the section's width and depth"
+                    ),
+                ));
+            }
         }
         Ok(())
     }

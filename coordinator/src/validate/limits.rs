@@ -13,6 +13,8 @@ use super::Problems;
 pub const MAX_PARTICLES: f64 = 1e9;
 /// Particle diameters along one tank axis (the fluid's cell list covers the tank).
 pub const MAX_DIAMETERS_PER_AXIS: f64 = 1e6;
+/// Particle-diameter cubes in the tank's bounding box (the fluid's cell list covers the tank).
+pub const MAX_TANK_CELLS: f64 = 1e10;
 /// Coupling windows of one run.
 pub const MAX_STEPS: f64 = 1e9;
 /// Sub-members of all coupled members (member length over the sub-member length).
@@ -129,6 +131,20 @@ fn fluid(case: &Case, p: &mut Problems) {
                 );
                 return;
             }
+        }
+    }
+    if tank_size(case).is_some() {
+        let cells: f64 = (0..3).map(|k| ((max[k] - min[k]) / d).max(1.0)).product();
+        if cells > MAX_TANK_CELLS {
+            p.add(
+                "fluid.particle_diameter_m",
+                format!(
+                    "the tank (tank.min_m = {min:?}, tank.max_m = {max:?}) holds {cells:.3e} \
+                     cubes of the particle diameter ({} m); at most {MAX_TANK_CELLS:e}",
+                    num(d)
+                ),
+            );
+            return;
         }
     }
     let boxes = f

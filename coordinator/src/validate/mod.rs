@@ -242,6 +242,18 @@ fn fluid(case: &Case, p: &mut Problems) {
             case,
             &format!("resolved body `{}`", b.name),
         );
+        // The body is a lattice of round(extent / d) particles along each axis.
+        if d > 0.0 && (0..3).any(|k| b.max_m[k] - b.min_m[k] < 0.5 * d) {
+            p.add(
+                format!("{key}.max_m"),
+                format!(
+                    "resolved body `{}` thinner than half a particle diameter \
+                     (fluid.particle_diameter_m = {} m) in some direction: no particle fits",
+                    b.name,
+                    limits::num(d)
+                ),
+            );
+        }
     }
 }
 

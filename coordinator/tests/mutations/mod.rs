@@ -1,7 +1,7 @@
 //! Mutations of a case table: every key (leaf values, arrays and their elements, tables and
 //! array-of-tables entries) replaced by a value of the wrong type, NaN, ±inf, a negative number,
-//! zero, 1e30 (and for integers a huge integer), or deleted; and an unknown key added to every
-//! table. Each mutation knows which key an error about it has to name.
+//! zero, 1e30, 1e-30 (and for integers a huge integer), or deleted; and an unknown key added to
+//! every table. Each mutation knows which key an error about it has to name.
 
 use std::fmt;
 
@@ -63,6 +63,8 @@ pub enum Kind {
     Zero,
     /// 1e30.
     Huge,
+    /// 1e-30 (a size that makes counts explode).
+    Tiny,
     /// An integer beyond any count (2^40), for integer keys.
     HugeInt,
     /// The key removed (an array entry: the entry removed).
@@ -141,6 +143,7 @@ fn replacement(old: &toml::Value, kind: Kind) -> Option<toml::Value> {
             _ => V::Float(0.0),
         },
         Kind::Huge => V::Float(1e30),
+        Kind::Tiny => V::Float(1e-30),
         Kind::HugeInt => V::Integer(1 << 40),
         Kind::Deleted | Kind::UnknownKey => return None,
     })
@@ -186,7 +189,7 @@ fn edit(node: &mut toml::Value, path: &[Seg], kind: Kind) {
     }
 }
 
-const VALUE_KINDS: [Kind; 8] = [
+const VALUE_KINDS: [Kind; 9] = [
     Kind::WrongType,
     Kind::Nan,
     Kind::Inf,
@@ -194,6 +197,7 @@ const VALUE_KINDS: [Kind; 8] = [
     Kind::Negative,
     Kind::Zero,
     Kind::Huge,
+    Kind::Tiny,
     Kind::Deleted,
 ];
 

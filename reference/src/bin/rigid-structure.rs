@@ -40,6 +40,8 @@ fn one() -> u32 {
 }
 
 const KEY: &str = "structure.options";
+/// Most segments per member (each is one element sent every window).
+const MAX_ELEMENTS: u32 = 1_000_000;
 
 fn options_of(case: &Case) -> Result<Options, CheckError> {
     parse_options(&case.structure_section().options, KEY)
@@ -82,10 +84,13 @@ impl Participant for RigidStructure {
     fn check(case: &Case, _case_dir: &Path) -> Vec<CheckError> {
         match options_of(case) {
             Err(e) => vec![e],
-            Ok(o) if o.elements_per_member == 0 => {
+            Ok(o) if o.elements_per_member == 0 || o.elements_per_member > MAX_ELEMENTS => {
                 vec![CheckError::new(
                     format!("{KEY}.elements_per_member"),
-                    "must be at least 1",
+                    format!(
+                        "must be between 1 and {MAX_ELEMENTS}, got {}",
+                        o.elements_per_member
+                    ),
                 )]
             }
             Ok(o) if !o.tow_velocity_m_s.iter().all(|v| v.is_finite()) => {
