@@ -1,10 +1,11 @@
 //! Finding the participant executables, letting each check the case, and starting them.
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::os::unix::fs::PermissionsExt;
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
 
 use protocol::Role;
 
@@ -109,7 +110,8 @@ fn resolve(solver: &str, role: Role, case_dir: &Path) -> Result<PathBuf, String>
 }
 
 /// Runs `<solver> --check -` with the merged case on standard input; the solver prints one
-/// line `key `…`: reason` per problem and exits 2 if the case is not valid for it.
+/// line `key `…`: reason` per problem and exits 2 if the case is not valid for it. A solver that
+/// has not answered within `run.handshake_timeout_s` is stopped and the check fails.
 pub fn check_with_solver(spec: &ParticipantSpec, loaded: &LoadedCase) -> Vec<CaseError> {
     let file = loaded.path.display().to_string();
     let fail = |reason: String| {
@@ -131,16 +133,48 @@ pub fn check_with_solver(spec: &ParticipantSpec, loaded: &LoadedCase) -> Vec<Cas
         Ok(c) => c,
         Err(e) => return fail(format!("cannot run {}: {e}", spec.executable.display())),
     };
-    if let Some(mut stdin) = child.stdin.take() {
-        // A solver that exits early closes the pipe; its exit status tells the rest.
-        let _ = stdin.write_all(loaded.merged_toml.as_bytes());
-    }
-    let out = match child.wait_with_output() {
-        Ok(o) => o,
-        Err(e) => return fail(format!("{} --check: {e}", spec.solver)),
+    // The case goes in and the answer comes out on threads of their own, so that a solver that
+    // neither reads nor exits cannot hold the check past its deadline.
+    let stdin = child.stdin.take();
+    let text = loaded.merged_toml.clone();
+    let _writer = std::thread::spawn(move || {
+        if let Some(mut stdin) = stdin {
+            // A solver that exits early closes the pipe; its exit status tells the rest.
+            let _ = stdin.write_all(text.as_bytes());
+        }
+    });
+    let stderr = child.stderr.take();
+    let reader = std::thread::spawn(move || {
+        let mut bytes = Vec::new();
+        if let Some(mut stderr) = stderr {
+            let _ = stderr.read_to_end(&mut bytes);
+        }
+        bytes
+    });
+    let limit = loaded.case.run.handshake_timeout_s;
+    let deadline = Instant::now() + Duration::from_secs_f64(limit.clamp(1.0, 1e6));
+    let mut poll = Duration::from_millis(2);
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(status)) => break status,
+            Ok(None) if Instant::now() < deadline => {
+                std::thread::sleep(poll);
+                poll = (poll * 2).min(Duration::from_millis(50));
+            }
+            Ok(None) => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return fail(format!(
+                    "{} --check gave no answer within {limit} s (run.handshake_timeout_s)",
+                    spec.solver
+                ));
+            }
+            Err(e) => return fail(format!("{} --check: {e}", spec.solver)),
+        }
     };
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    match out.status.code() {
+    let bytes = reader.join().unwrap_or_default();
+    let stderr = String::from_utf8_lossy(&bytes);
+    match status.code() {
         Some(0) => Vec::new(),
         Some(2) => stderr
             .lines()
@@ -169,7 +203,7 @@ pub fn check_with_solver(spec: &ParticipantSpec, loaded: &LoadedCase) -> Vec<Cas
         _ => fail(format!(
             "{} --check failed ({}): {}",
             spec.solver,
-            out.status,
+            status,
             stderr.trim()
         )),
     }
@@ -198,4 +232,40 @@ pub fn spawn(
         .process_group(0)
         .spawn()
         .map_err(|e| format!("cannot start {}: {e}", spec.executable.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_solver_check_that_does_not_answer_is_stopped_at_the_deadline() {
+        use protocol::case_fixture::{fluid, run_and_tank};
+        let dir = std::env::temp_dir().join(format!("cosim-launch-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let exe = dir.join("silent-solver");
+        std::fs::write(&exe, "#!/bin/sh\nexec sleep 30\n").unwrap();
+        std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+        let text = run_and_tank("[1, 1, 1]").replace("[tank]", "handshake_timeout_s = 1\n[tank]")
+            + &fluid(Some("[0.5, 1, 0.2]"));
+        let loaded =
+            crate::case_file::parse(&dir.join("case.toml"), &text, &[]).expect("a valid case");
+        let spec = ParticipantSpec {
+            role: Role::Fluid,
+            solver: "silent-solver".into(),
+            executable: exe,
+            args: Vec::new(),
+        };
+        let start = Instant::now();
+        let errors = check_with_solver(&spec, &loaded);
+        let took = start.elapsed();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(took < Duration::from_secs(10), "took {took:?}");
+        assert_eq!(errors.len(), 1, "{errors:?}");
+        assert!(
+            errors[0].reason.contains("no answer within 1 s"),
+            "{}",
+            errors[0]
+        );
+    }
 }

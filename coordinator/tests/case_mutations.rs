@@ -25,8 +25,11 @@ fn repo_root() -> PathBuf {
         .to_path_buf()
 }
 
+/// Files read as TOML, with their paths.
+type Files = Vec<(PathBuf, toml::Table)>;
+
 /// Every `*.toml` under `cases/`, split into case files and benchmark suites (`[[sweep]]`).
-fn case_files() -> (Vec<(PathBuf, toml::Table)>, Vec<(PathBuf, toml::Table)>) {
+fn case_files() -> (Files, Files) {
     fn visit(dir: &Path, out: &mut Vec<PathBuf>) {
         let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
             .expect("cases/ is readable")

@@ -1,7 +1,8 @@
 //! The solvers' own `--check` on every mutation of every case that the coordinator's checks
 //! accept (the mutations of `coordinator/tests/case_mutations.rs`): what `coordinator check`
 //! asks each participant after its own checks. Each answer is "valid", or "invalid" with lines
-//! that name the key; never a crash, and always well under a second.
+//! that name the key; never a crash, and always well under a second. An unknown key among a
+//! solver's options is refused.
 
 #[path = "../../coordinator/tests/mutations/mod.rs"]
 mod mutations;
@@ -72,7 +73,10 @@ fn judge(m: &Mutation, lines: &[String], took: Duration) -> Option<String> {
         return Some(format!("took {:.2} s", took.as_secs_f64()));
     }
     if lines.is_empty() {
-        return None;
+        // The coordinator passes solver options on unread: an unknown one is the solver's to
+        // refuse.
+        let unknown_option = m.kind == mutations::Kind::UnknownKey && m.path.in_solver_options();
+        return unknown_option.then(|| "accepted an unknown option".into());
     }
     if let Some(crash) = lines.iter().find(|l| l.contains("--check failed")) {
         return Some(format!("crashed: {crash}"));
