@@ -68,14 +68,21 @@ fn participants(loaded: &LoadedCase) -> Vec<ParticipantSpec> {
 }
 
 /// The problem with one solver answer, if any.
-fn judge(m: &Mutation, lines: &[String], took: Duration) -> Option<String> {
+fn judge(m: &Mutation, spec: &ParticipantSpec, lines: &[String], took: Duration) -> Option<String> {
     if took > SLOWEST {
         return Some(format!("took {:.2} s", took.as_secs_f64()));
     }
     if lines.is_empty() {
         // The coordinator passes solver options on unread: an unknown one is the solver's to
         // refuse.
-        let unknown_option = m.kind == mutations::Kind::UnknownKey && m.path.in_solver_options();
+        let owner = match m.path.0.first() {
+            Some(Seg::Key(k)) if k == "fluid" => Some(Role::Fluid),
+            Some(Seg::Key(k)) if k == "structure" => Some(Role::Structure),
+            _ => None,
+        };
+        let unknown_option = m.kind == mutations::Kind::UnknownKey
+            && m.path.in_solver_options()
+            && owner == Some(spec.role);
         return unknown_option.then(|| "accepted an unknown option".into());
     }
     if let Some(crash) = lines.iter().find(|l| l.contains("--check failed")) {
@@ -148,7 +155,7 @@ fn solver_checks_answer_every_accepted_mutation_quickly_and_by_key() {
                         let took = t0.elapsed();
                         let _ = checks.fetch_add(1, Ordering::Relaxed);
                         let lines: Vec<String> = errors.iter().map(ToString::to_string).collect();
-                        if let Some(problem) = judge(m, &lines, took) {
+                        if let Some(problem) = judge(m, &spec, &lines, took) {
                             problems.lock().expect("lock").push(format!(
                                 "{}: {:?} of `{}` ({}): {problem}",
                                 path.strip_prefix(repo_root()).unwrap_or(path).display(),
