@@ -11,6 +11,13 @@
 
 use serde::Deserialize;
 
+pub mod defaults;
+mod finite;
+mod probe;
+
+pub use finite::non_finite_floats;
+pub use probe::{Component, Probe, ProbeKind};
+
 /// A whole case file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -509,120 +516,6 @@ impl Default for Coupling {
     }
 }
 
-/// Vector component selector for probes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Component {
-    /// x.
-    X,
-    /// y.
-    Y,
-    /// z.
-    Z,
-    /// Euclidean norm.
-    Magnitude,
-}
-
-impl Component {
-    /// Picks the component of a vector.
-    pub fn of(self, v: [f64; 3]) -> f64 {
-        match self {
-            Component::X => v[0],
-            Component::Y => v[1],
-            Component::Z => v[2],
-            Component::Magnitude => (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
-        }
-    }
-}
-
-/// `[[probe]]`: one column of `probes.csv`: `name`, `kind` and the kind's own keys.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(try_from = "toml::Table")]
-pub struct Probe {
-    /// Column name.
-    pub name: String,
-    /// What it measures.
-    pub kind: ProbeKind,
-}
-
-impl TryFrom<toml::Table> for Probe {
-    type Error = String;
-
-    // serde cannot combine `flatten` with `deny_unknown_fields`, so the name is taken out here and
-    // the rest must match one kind exactly.
-    fn try_from(mut table: toml::Table) -> Result<Self, Self::Error> {
-        let name = match table.remove("name") {
-            Some(toml::Value::String(name)) => name,
-            Some(other) => return Err(format!("`name` must be a string, got {other}")),
-            None => return Err("missing key `name`".into()),
-        };
-        let kind = ProbeKind::deserialize(toml::Value::Table(table))
-            .map_err(|e| format!("probe `{name}`: {}", e.to_string().trim()))?;
-        Ok(Probe { name, kind })
-    }
-}
-
-/// The quantity a probe measures.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ProbeKind {
-    /// Fluid: furthest x of the connected water body, m.
-    SurgeFront,
-    /// Fluid: height of the water at the back wall (x ≤ `x_max_m`), m.
-    ColumnHeight {
-        /// Width of the band at the back wall, m.
-        x_max_m: f64,
-    },
-    /// Fluid: pressure at a point, Pa.
-    Pressure {
-        /// Position, m.
-        position_m: [f64; 3],
-    },
-    /// Fluid: pressure the water exerts at a point on a face of a resolved body, Pa: the
-    /// average of the water particles near the point only. `pressure` there would average the
-    /// body's solid particles in, whose pressure inside the body is the PPE's continuation,
-    /// not the water's (docs/isph.md §6.4).
-    FacePressure {
-        /// The `[[fluid.resolved_body]]` whose face the point lies on.
-        body: String,
-        /// Position on the face (within d/2 of it), m.
-        position_m: [f64; 3],
-    },
-    /// Fluid: velocity component at a point, m/s.
-    Velocity {
-        /// Position, m.
-        position_m: [f64; 3],
-        /// Component.
-        component: Component,
-    },
-    /// Structure: displacement component of a point of a member, m.
-    Displacement {
-        /// Member name.
-        member: String,
-        /// Position along the member, 0 = start, 1 = end.
-        eta: f64,
-        /// Component.
-        component: Component,
-    },
-    /// Structure: centre of mass of a member (all its pieces after fracture), m.
-    Centroid {
-        /// Member name.
-        member: String,
-        /// Component.
-        component: Component,
-    },
-}
-
-impl ProbeKind {
-    /// Which participant computes this probe.
-    pub fn role(&self) -> crate::Role {
-        match self {
-            ProbeKind::Displacement { .. } | ProbeKind::Centroid { .. } => crate::Role::Structure,
-            _ => crate::Role::Fluid,
-        }
-    }
-}
-
 /// `[output]`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -707,17 +600,25 @@ impl Case {
         Case::from_table(value)
     }
 
-    /// Builds a case from a parsed table; an error names the key.
+    /// Builds a case from a parsed table; an error names the key (for a missing or unknown
+    /// key, the key itself: `fluid.particle_diameter_m`, `probe[2].positon_m`). A non-finite
+    /// float anywhere in the table is refused first.
     pub fn from_table(table: toml::Table) -> Result<Case, crate::ProtocolError> {
+        if let Some((key, value)) = non_finite_floats(&table).into_iter().next() {
+            return Err(crate::ProtocolError::Case(format!(
+                "key `{key}`: {}",
+                finite::reason(value)
+            )));
+        }
         let value = toml::Value::Table(table);
         serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
-            let inner = e.into_inner().to_string();
-            let inner = inner.trim().trim_end_matches('\n').to_string();
-            if path == "." || path.is_empty() {
-                crate::ProtocolError::Case(inner)
+            let message = e.into_inner().message().trim().to_string();
+            let (key, reason) = key_and_reason(&path, &message);
+            if key.is_empty() {
+                crate::ProtocolError::Case(reason)
             } else {
-                crate::ProtocolError::Case(format!("key `{path}`: {inner}"))
+                crate::ProtocolError::Case(format!("key `{key}`: {reason}"))
             }
         })
     }
@@ -753,8 +654,47 @@ impl Case {
     }
 }
 
-/// Default values, each with its source (also listed in docs/case-format.md).
-pub mod defaults;
+/// The key and reason of a schema error at serde path `path` (`.` = the top level): a missing
+/// or unknown key, or a key named by a probe's own reader (``key `x`: …``), is appended to the
+/// path, so that the key named is the one that is wrong.
+fn key_and_reason(path: &str, message: &str) -> (String, String) {
+    let parent = if path == "." { "" } else { path };
+    let join = |child: &str| {
+        if parent.is_empty() {
+            child.to_string()
+        } else {
+            format!("{parent}.{child}")
+        }
+    };
+    let between = |text: &str, prefix: &str| {
+        text.strip_prefix(prefix)
+            .and_then(|r| r.split_once('`'))
+            .map(|(k, rest)| (k.to_string(), rest.to_string()))
+    };
+    if let Some((key, rest)) = between(message, "key `")
+        && let Some(reason) = rest.strip_prefix(": ")
+    {
+        return (join(&key), reason.to_string());
+    }
+    if let Some((key, _)) = between(message, "missing field `") {
+        return (join(&key), "required key is missing".into());
+    }
+    if let Some((key, rest)) = between(message, "unknown field `") {
+        // serde's path already ends with the unknown key.
+        let key = if parent == key || parent.ends_with(&format!(".{key}")) {
+            parent.to_string()
+        } else {
+            join(&key)
+        };
+        let expected = rest.trim_start_matches(',').trim();
+        let reason = match expected {
+            "there are no fields" => "unknown key (this table takes no keys)".to_string(),
+            e => format!("unknown key, {e}"),
+        };
+        return (key, reason);
+    }
+    (parent.to_string(), message.to_string())
+}
 
 #[cfg(test)]
 mod tests;

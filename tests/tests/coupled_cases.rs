@@ -191,7 +191,10 @@ fn paper_prism_walled_body_estimators_agree() {
         .arg("--series")
         .arg(format!("primary={}:prism_fx_n", probes.display()))
         .arg("--series")
-        .arg(format!("face integral={}:prism_fx_pair_n", probes.display()))
+        .arg(format!(
+            "face integral={}:prism_fx_pair_n",
+            probes.display()
+        ))
         .args(["--smooth-s", "0.002", "--out"])
         .arg(out.join("estimators.png"))
         .output()
@@ -204,5 +207,8 @@ fn paper_prism_walled_body_estimators_agree() {
     let peak = num(primary, "peak");
     assert!((28.0..=42.0).contains(&peak), "{primary}");
     assert!(num(face, "peak_difference").abs() <= 0.10, "{face}");
-    assert!(num(face, "rms_difference_over_reference_peak") <= 0.10, "{face}");
+    assert!(
+        num(face, "rms_difference_over_reference_peak") <= 0.10,
+        "{face}"
+    );
 }

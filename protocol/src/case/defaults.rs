@@ -1,3 +1,6 @@
+//! Default values of the case schema, each with its source (also listed in
+//! docs/case-format.md).
+
 use super::{AxialDrag, ReactionSpread, SampledVelocity, Support, Upstream};
 
 /// Generous for the paper case (one 128 000-particle step takes about a second).

@@ -36,13 +36,54 @@ fn minimal_case_parses_with_defaults() {
 
 #[test]
 fn unknown_keys_are_named_with_their_path() {
-    let text = minimal().replace("particle_diameter_m", "particle_diametr_m");
-    let err = Case::parse(&text).unwrap_err().to_string();
-    assert!(err.contains("fluid"), "{err}");
-    assert!(err.contains("particle_diametr_m"), "{err}");
-    let text = minimal().replace("eta = 1.0", "eta = 1.0\nspeed = 3");
-    let err = Case::parse(&text).unwrap_err().to_string();
-    assert!(err.contains("speed"), "{err}");
+    let err = |text: String| Case::parse(&text).unwrap_err().to_string();
+    let e = err(minimal().replace("particle_diameter_m", "particle_diametr_m"));
+    assert!(
+        e.starts_with("key `fluid.particle_diametr_m`: unknown key"),
+        "{e}"
+    );
+    let e = err(minimal().replace("eta = 1.0", "eta = 1.0\nspeed = 3"));
+    assert!(e.starts_with("key `probe[1].speed`: unknown key"), "{e}");
+    // A kind without keys of its own refuses any.
+    let e = err(minimal().replace("\"surge_front\"", "\"surge_front\"\npositon_m = 1"));
+    assert!(
+        e.starts_with("key `probe[0].positon_m`: unknown key"),
+        "{e}"
+    );
+    let e = err(minimal() + "\n[extra]\nx = 1\n");
+    assert!(e.starts_with("key `extra`: unknown key"), "{e}");
+}
+
+#[test]
+fn missing_keys_and_probe_values_are_named() {
+    let err = |text: String| Case::parse(&text).unwrap_err().to_string();
+    let e = err(minimal().replace("particle_diameter_m = 0.01", ""));
+    assert!(
+        e.starts_with("key `fluid.particle_diameter_m`: required key"),
+        "{e}"
+    );
+    let e = err(minimal().replace("eta = 1.0", ""));
+    assert!(e.starts_with("key `probe[1].eta`: required key"), "{e}");
+    let e = err(minimal().replace("eta = 1.0", "eta = \"end\""));
+    assert!(e.starts_with("key `probe[1].eta`: invalid type"), "{e}");
+    let e = err(minimal().replace("\"surge_front\"", "\"surge\""));
+    assert!(
+        e.starts_with("key `probe[0].kind`: unknown probe kind"),
+        "{e}"
+    );
+    let e = err(minimal().replace("name = \"front\"", "name = 3"));
+    assert!(e.starts_with("key `probe[0].name`: invalid type"), "{e}");
+}
+
+#[test]
+fn non_finite_floats_are_refused_with_their_key() {
+    let e = Case::parse(&minimal().replace("eta = 1.0", "eta = nan"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("key `probe[1].eta`: must be a finite number"),
+        "{e}"
+    );
 }
 
 #[test]
