@@ -40,13 +40,7 @@ pub fn prepare(
     path: &Path,
     overrides: &[String],
 ) -> Result<(LoadedCase, Vec<ParticipantSpec>), Vec<CaseError>> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        vec![CaseError {
-            file: path.display().to_string(),
-            key: String::new(),
-            reason: format!("cannot read: {e}"),
-        }]
-    })?;
+    let text = case_file::read_text(path)?;
     let loaded = check_case(path, &text, overrides)?;
     let specs = launch::participants(&loaded)?;
     let errors: Vec<CaseError> = specs

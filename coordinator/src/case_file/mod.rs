@@ -47,14 +47,18 @@ pub struct LoadedCase {
 
 /// Reads, overrides and parses a case file.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedCase, Vec<CaseError>> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
+    parse(path, &read_text(path)?, overrides)
+}
+
+/// The text of a case file, or the error naming the file.
+pub fn read_text(path: &Path) -> Result<String, Vec<CaseError>> {
+    std::fs::read_to_string(path).map_err(|e| {
         vec![CaseError {
             file: path.display().to_string(),
             key: String::new(),
             reason: format!("cannot read: {e}"),
         }]
-    })?;
-    parse(path, &text, overrides)
+    })
 }
 
 /// Overrides and parses the text of the case file at `path` (which gives the error messages their
