@@ -7,20 +7,25 @@ mod common;
 use common::{front_error, height_error, run_dam_break};
 use fluid_proc::{Fluid, IsphParams, MultigridCycle, PreconditionerKind};
 
-/// Front within 5 % of Martin & Moyce over 0.8 ≤ T ≤ 1.5 (lead ≤ 0.2: the brief's criterion,
-/// on the early part of the surge) and column height within 0.05 of their table 6 (read to two
-/// digits; 0.05 is 2 cm). Measured: 1.4 % and 0.015 (docs/isph.md).
+/// Front within 3 % of Martin & Moyce over 0.8 ≤ T ≤ 1.5 at the best lead ΔT ≤ 0.3, and column
+/// height within 0.05 of their table 6 (read to two digits; 0.05 is 2 cm). The lead bound and
+/// the 3 % are those of the validation criterion (`tests/martin_moyce.rs`, docs/isph.md §9: the
+/// experiment's slow start from its finite gate opening gives a converged lead of about 0.28),
+/// applied to a coarser run and the early part of the surge so that it runs in CI; the best lead
+/// here is 0.11, inside both the old bound 0.2 and the new one, so the wider bound does not
+/// loosen this check; the 3 % (measured 1.43 %) is what makes it fail on a front 2 % further
+/// off. Measured: 1.43 % at lead 0.11 and 0.015 (docs/isph.md §7).
 #[test]
 fn martin_moyce_coarse_d20mm_short() {
     // T = 1.5 is t = 0.15 s.
     let (front, height) = run_dam_break(0.02, 0.15, IsphParams::default());
-    let (emax, _, lead) = front_error(&front, (0.8, 1.5), 0.2);
+    let (emax, _, lead) = front_error(&front, (0.8, 1.5), 0.3);
     let herr = height_error(&height);
     println!(
-        "d = 20 mm: front error {:.2} % at lead {lead:.2}, height error {herr:.3}",
+        "d = 20 mm: front error {:.2} % at lead {lead:.3}, height error {herr:.3}",
         100.0 * emax
     );
-    assert!(emax < 0.05, "front error {emax}");
+    assert!(emax <= 0.03, "front error {emax} at lead {lead}");
     assert!(herr < 0.05, "height error {herr}");
     // The front only advances.
     for w in front.windows(2) {

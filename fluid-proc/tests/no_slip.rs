@@ -226,9 +226,11 @@ fn free_slip_column_falls_without_shear() {
 
 /// The paper's dam break at d = 20 mm with no-slip walls runs to T = 1.5 (t = 0.15 s) without
 /// the CFL stop; its front is not ahead of the free-slip front (floor friction can only slow
-/// it; 0.02 of Z is one particle at d = 20 mm of noise) and stays within 10 % of Martin & Moyce
-/// (lead ≤ 0.2; the free-slip run reads 1.4 %). Before the divergence fix the d = 5 mm slice ran
-/// away at step 258 (docs/isph.md §10).
+/// it; 0.02 of Z is one particle at d = 20 mm of noise) and stays within 3 % of Martin & Moyce
+/// over 0.8 ≤ T ≤ 1.5 at the best lead ΔT ≤ 0.3 (the lead bound and error of the validation
+/// criterion, docs/isph.md §9, on this coarse CI-speed run; measured 1.43 % at lead 0.11, as
+/// free slip). Before the divergence fix the d = 5 mm slice ran away at step 258 and the
+/// d = 20 mm front ran ahead of free slip (docs/isph.md §3.1).
 #[test]
 fn martin_moyce_no_slip_d20mm_short_runs_without_cfl_stop() {
     let (free, _) = run_dam_break(0.02, 0.15, IsphParams::default());
@@ -237,15 +239,15 @@ fn martin_moyce_no_slip_d20mm_short_runs_without_cfl_stop() {
         ..IsphParams::default()
     };
     let (front, _) = run_dam_break(0.02, 0.15, params);
-    let (emax, _, lead) = front_error(&front, (0.8, 1.5), 0.2);
+    let (emax, _, lead) = front_error(&front, (0.8, 1.5), 0.3);
     let (zf, zn) = (free.last().unwrap().1, front.last().unwrap().1);
     println!(
-        "no slip d = 20 mm: front error {:.2} % at lead {lead:.2}; Z at T = 1.5: {zn:.3} (free slip {zf:.3})",
+        "no slip d = 20 mm: front error {:.2} % at lead {lead:.3}; Z at T = 1.5: {zn:.3} (free slip {zf:.3})",
         100.0 * emax
     );
     assert!(
         zn <= zf + 0.02,
         "no-slip front {zn} ahead of free slip {zf}"
     );
-    assert!(emax < 0.10, "front error {emax}");
+    assert!(emax <= 0.03, "front error {emax} at lead {lead}");
 }

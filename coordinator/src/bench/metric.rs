@@ -107,6 +107,23 @@ pub fn csv_difference(a: &Path, b: &Path) -> Result<f64, String> {
     Ok(worst)
 }
 
+/// The lead of the probe over its reference chosen for a [`Metric::Reference`] error (the
+/// `lead_s` of the run's `summary.json`, s); `None` for the other metrics or when the summary
+/// has none.
+pub fn lead(metric: &Metric, dir: &Path) -> Option<f64> {
+    let Metric::Reference { probe } = metric else {
+        return None;
+    };
+    summary(dir)
+        .ok()?
+        .get("references")?
+        .as_array()?
+        .iter()
+        .find(|r| r["probe"] == probe.as_str())?
+        .get("lead_s")?
+        .as_f64()
+}
+
 /// The error of the run in `dir`; `second` is the output folder of the other case's run for
 /// [`Metric::AgainstCase`], or of the repeated run for [`Metric::RepeatIdentical`].
 pub fn evaluate(metric: &Metric, dir: &Path, second: Option<&Path>) -> Result<f64, String> {
@@ -217,6 +234,28 @@ pub fn evaluate(metric: &Metric, dir: &Path, second: Option<&Path>) -> Result<f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The lead of a reference error is read from `summary.json` for the probe named, and only
+    /// for the reference metric.
+    #[test]
+    fn lead_of_a_reference_error() {
+        let dir = std::env::temp_dir().join(format!("cosim-lead-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("summary.json"),
+            r#"{"references": [{"probe": "h", "max_relative_error": 0.1, "lead_s": 0.0},
+                {"probe": "front_x_m", "max_relative_error": 0.02, "lead_s": 0.0238}]}"#,
+        )
+        .unwrap();
+        let reference = |probe: &str| Metric::Reference {
+            probe: probe.into(),
+        };
+        assert_eq!(lead(&reference("front_x_m"), &dir), Some(0.0238));
+        assert_eq!(evaluate(&reference("front_x_m"), &dir, None), Ok(0.02));
+        assert_eq!(lead(&reference("absent"), &dir), None);
+        assert_eq!(lead(&Metric::Outcome, &dir), None);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     /// A sampled sine of period 0.4 s: the measured period is 0.4 s to the interpolation error.
     #[test]

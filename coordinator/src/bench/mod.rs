@@ -51,6 +51,9 @@ pub struct Point {
     pub wall_s: Vec<f64>,
     /// The error (NaN when the run failed).
     pub error: f64,
+    /// The lead of the probe over its reference at which a reference error was found, s
+    /// (`None` for the other metrics).
+    pub lead_s: Option<f64>,
     /// The sweep's bound.
     pub bound: f64,
     /// Fluid particles (0 without fluid).
@@ -178,6 +181,7 @@ fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize, cache: &mut RunCa
         value: p.value.clone(),
         wall_s: Vec::new(),
         error: f64::NAN,
+        lead_s: None,
         bound: p.sweep.bound,
         particles: 0,
         elements: 0,
@@ -258,7 +262,10 @@ fn measure(suite_file: &Path, p: &Planned<'_>, repeats: usize, cache: &mut RunCa
         }
     }
     match metric::evaluate(p.metric, &run_dir, second.as_ref().map(|s| s.1.as_path())) {
-        Ok(e) => point.error = e,
+        Ok(e) => {
+            point.error = e;
+            point.lead_s = metric::lead(p.metric, &run_dir);
+        }
         Err(e) => point.status = format!("no error: {e}"),
     }
     point
@@ -340,8 +347,8 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
         );
         let point = measure(o.suite, p, repeats, &mut cache);
         eprintln!(
-            "  error {:.4e} (bound {:.3e}), wall {:.2} s, peak {:.0} MiB, {}",
-            point.error,
+            "  error {} (bound {:.3e}), wall {:.2} s, peak {:.0} MiB, {}",
+            report::error_text(&point),
             point.bound,
             point.wall_median_s(),
             point.peak_rss_mib,
@@ -376,13 +383,13 @@ pub fn bench(o: &BenchOptions<'_>) -> u8 {
     let failed: Vec<&Point> = points.iter().filter(|p| !p.passes()).collect();
     for p in &failed {
         eprintln!(
-            "{}: {} {} = {}: does not pass: {:?}, error {:.4e} (bound {:.3e}), {} {}",
+            "{}: {} {} = {}: does not pass: {:?}, error {} (bound {:.3e}), {} {}",
             if o.quick { "error" } else { "note" },
             p.sweep,
             p.line,
             p.value,
             p.outcome,
-            p.error,
+            report::error_text(p),
             p.bound,
             p.status,
             p.message

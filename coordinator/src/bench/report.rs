@@ -17,6 +17,7 @@ pub fn write_csv(path: &Path, points: &[Point]) -> Result<(), String> {
         "wall_median_s",
         "runs",
         "error",
+        "lead_s",
         "bound",
         "particles",
         "elements",
@@ -42,6 +43,7 @@ pub fn write_csv(path: &Path, points: &[Point]) -> Result<(), String> {
             Cell::Num(p.wall_median_s()),
             Cell::Num(p.wall_s.len() as f64),
             Cell::Num(p.error),
+            Cell::Num(p.lead_s.unwrap_or(f64::NAN)),
             Cell::Num(p.bound),
             Cell::Num(p.particles as f64),
             Cell::Num(p.elements as f64),
@@ -72,6 +74,15 @@ pub fn cpu() -> String {
     format!("{cores} cores, {model}")
 }
 
+/// The error of a point as a table shows it, with the lead of the probe over its reference
+/// beside a reference error (the lead at which it was found).
+pub fn error_text(p: &Point) -> String {
+    match p.lead_s {
+        Some(lead) => format!("{:.3e} (lead {lead:.4} s)", p.error),
+        None => format!("{:.3e}", p.error),
+    }
+}
+
 /// The markdown table of one sweep.
 pub fn table(sweep: &Sweep, points: &[&Point], command: &str) -> String {
     let mut t = format!(
@@ -85,7 +96,7 @@ pub fn table(sweep: &Sweep, points: &[&Point], command: &str) -> String {
     ));
     for p in points {
         t.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.2} | {} | {:.3e} | {} | {:.1} / {:.0} | {:.0} | {} |\n",
+            "| {} | {} | {} | {} | {} | {:.2} | {} | {} | {} | {:.1} / {:.0} | {:.0} | {} |\n",
             p.line,
             p.value,
             p.particles,
@@ -93,7 +104,7 @@ pub fn table(sweep: &Sweep, points: &[&Point], command: &str) -> String {
             p.steps,
             p.wall_median_s(),
             p.wall_s.len(),
-            p.error,
+            error_text(p),
             if p.passes() { "yes" } else { "**no**" },
             p.ppe_mean,
             p.ppe_max,
@@ -112,7 +123,7 @@ fn stability_rows(suite: &Suite, points: &[Point]) -> Vec<(String, String)> {
             continue;
         };
         let measured = match p.outcome {
-            Outcome::Completes if p.error.is_finite() => format!("{:.3e}", p.error),
+            Outcome::Completes if p.error.is_finite() => error_text(p),
             Outcome::Completes => p.status.clone(),
             _ => format!("`{}`", p.message.replace('|', "/")),
         };
@@ -263,6 +274,7 @@ bound = 0.0
             value: "2".into(),
             wall_s: vec![1.0],
             error: 0.0,
+            lead_s: None,
             bound: 0.0,
             particles: 0,
             elements: 0,
@@ -276,6 +288,16 @@ bound = 0.0
             outcome_accepted: true,
             criterion: "new".into(),
         }
+    }
+
+    /// A reference error is shown with its lead, any other error alone.
+    #[test]
+    fn the_lead_is_shown_beside_a_reference_error() {
+        let mut p = point("a");
+        p.error = 0.0202;
+        assert_eq!(error_text(&p), "2.020e-2");
+        p.lead_s = Some(0.02404);
+        assert_eq!(error_text(&p), "2.020e-2 (lead 0.0240 s)");
     }
 
     /// Rerunning scenario B alone replaces B's row, keeps A's documented row and order, drops

@@ -74,11 +74,11 @@ pub fn interp(table: &[(f64, f64)], x: f64) -> f64 {
 
 /// Front comparison of a simulated history (T, Z) with Martin & Moyce table 2 over
 /// `t_range`, allowing the simulation to lead by any ΔT in [0, max_lead] (the best one is
-/// chosen): returns (max relative error, mean relative error, ΔT).
+/// chosen, in steps of 0.001): returns (max relative error, mean relative error, ΔT).
 pub fn front_error(sim: &[(f64, f64)], t_range: (f64, f64), max_lead: f64) -> (f64, f64, f64) {
     let exp = read_csv("martin_moyce_1952_surge_front_n2_table2.csv");
     let mut best = (f64::INFINITY, f64::INFINITY, 0.0);
-    let nlead = 200;
+    let nlead = ((max_lead / 1e-3).round() as usize).max(1);
     for k in 0..=nlead {
         let lead = max_lead * k as f64 / nlead as f64;
         let mut emax: f64 = 0.0;
