@@ -17,7 +17,9 @@ The second call prints the front error with the measure of the ISPH issue (docs/
 section 9): the front is the largest x of the main body (the largest set of particles connected
 through face/edge/corner-adjacent cells of edge d) plus d/2, Z = x_f/a against
 T = t sqrt(2g/a); the largest relative error over 0.8 <= T <= 2.5 against table 2, minimised
-over a lead 0 <= Delta T <= 0.2 (step 0.001), the experiment linearly interpolated.
+over a lead 0 <= Delta T <= MM_MAX_LEAD (step 0.001; default 0.2, the bound of the comparison in
+docs/benchmarks.md; MM_MAX_LEAD=0.3 applies the criterion of docs/isph.md section 9), the
+experiment linearly interpolated.
 """
 
 import os
@@ -35,6 +37,7 @@ DT = 5e-4
 TF = 0.36
 HDX = float(os.environ.get('MM_HDX', '1.3'))
 LAYERS = int(os.environ.get('MM_LAYERS', '3'))
+MAX_LEAD = float(os.environ.get('MM_MAX_LEAD', '0.2'))
 TABLE2 = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..',
                       'shared', 'data', 'martin_moyce_1952_surge_front_n2_table2.csv')
 
@@ -68,7 +71,7 @@ def main_body_front(x, y, z, d):
 
 
 def front_error(times, fronts):
-    """Lead-minimised largest relative error over 0.8 <= T <= 2.5 (lead <= 0.2)."""
+    """Lead-minimised largest relative error over 0.8 <= T <= 2.5 (lead <= MAX_LEAD)."""
     rows = [line.split(',') for line in open(TABLE2)
             if line.strip() and not line.startswith('#')]
     exp = np.array([[float(v) for v in row] for row in rows[1:]])  # rows[0]: column names
@@ -78,7 +81,7 @@ def front_error(times, fronts):
     Z = np.asarray(fronts) / A
     sel = (T >= 0.8) & (T <= 2.5)
     best = (np.inf, 0.0)
-    for lead in np.arange(0.0, 0.2 + 1e-12, 0.001):
+    for lead in np.arange(0.0, MAX_LEAD + 1e-12, 0.001):
         tt = T[sel] + lead
         ok = tt <= te.max()
         err = np.max(np.abs(Z[sel][ok] - np.interp(tt[ok], te, ze)) / np.interp(tt[ok], te, ze))

@@ -69,7 +69,9 @@ fn main() {
             }
         }
     }
-    let (emax, emean, lead) = common::front_error(&front, (0.8, 2.5), 0.2);
+    // The criterion's lead bound (docs/isph.md §9), then the study's 0.2 and 0.4.
+    let (emax, emean, lead) = common::front_error(&front, (0.8, 2.5), 0.3);
+    let (e2, _, l2) = common::front_error(&front, (0.8, 2.5), 0.2);
     let (e0, _, _) = common::front_error(&front, (0.8, 2.5), 0.0);
     let (e4, _, l4) = common::front_error(&front, (0.8, 2.5), 0.4);
     println!(
@@ -78,10 +80,11 @@ fn main() {
         100.0 * probe_s / step_s
     );
     println!(
-        "d = {d}: {n} particles, {:.0} s; front max error {:.2} % (mean {:.2} %) at lead {lead:.3}; no lead {:.2} %; lead <= 0.4: {:.2} % at {l4:.3}",
+        "d = {d}: {n} particles, {:.0} s; front max error {:.2} % (mean {:.2} %) at lead {lead:.3} (lead <= 0.3); lead <= 0.2: {:.2} % at {l2:.3}; no lead {:.2} %; lead <= 0.4: {:.2} % at {l4:.3}",
         t0.elapsed().as_secs_f64(),
         100.0 * emax,
         100.0 * emean,
+        100.0 * e2,
         100.0 * e0,
         100.0 * e4
     );

@@ -11,10 +11,10 @@ use fluid_proc::{Fluid, IsphParams, MultigridCycle, PreconditionerKind};
 /// height within 0.05 of their table 6 (read to two digits; 0.05 is 2 cm). The lead bound and
 /// the 3 % are those of the validation criterion (`tests/martin_moyce.rs`, docs/isph.md §9: the
 /// experiment's slow start from its finite gate opening gives a converged lead of about 0.28),
-/// applied to a coarser run and the early part of the surge so that it runs in CI; the best lead
-/// here is 0.11, inside both the old bound 0.2 and the new one, so the wider bound does not
-/// loosen this check; the 3 % (measured 1.43 %) is what makes it fail on a front 2 % further
-/// off. Measured: 1.43 % at lead 0.11 and 0.015 (docs/isph.md §7).
+/// applied to a coarser run and the early part of the surge so that it runs in CI. The best
+/// lead here is 0.111, inside 0.2 as well, so the bound 0.3 does not loosen this check; the 3 %
+/// against the measured 1.43 % fails a front about 1.5 % of Z further off. Measured: 1.43 % at
+/// lead 0.111 and 0.015 (docs/isph.md §7).
 #[test]
 fn martin_moyce_coarse_d20mm_short() {
     // T = 1.5 is t = 0.15 s.

@@ -228,7 +228,7 @@ fn free_slip_column_falls_without_shear() {
 /// the CFL stop; its front is not ahead of the free-slip front (floor friction can only slow
 /// it; 0.02 of Z is one particle at d = 20 mm of noise) and stays within 3 % of Martin & Moyce
 /// over 0.8 ≤ T ≤ 1.5 at the best lead ΔT ≤ 0.3 (the lead bound and error of the validation
-/// criterion, docs/isph.md §9, on this coarse CI-speed run; measured 1.43 % at lead 0.11, as
+/// criterion, docs/isph.md §9, on this coarse CI-speed run; measured 1.43 % at lead 0.111, as
 /// free slip). Before the divergence fix the d = 5 mm slice ran away at step 258 and the
 /// d = 20 mm front ran ahead of free slip (docs/isph.md §3.1).
 #[test]
