@@ -55,9 +55,10 @@ fn hydrostatic_tank_through_the_coordinator() {
 
 /// MARTIN & MOYCE DAM BREAK (cases/martin_moyce_dambreak), coarsened to d = 20 mm (2 000
 /// particles), to t = 0.15 s (T = 1.5). The front moves out and the column falls; both follow
-/// the experiment within 20 % with no time shift (a coarse sanity check: the numerical front
-/// leads the experiment, whose gate took time to open, by ΔT ≈ 0.1–0.2; the ±5 % validation
-/// with the lead is `fluid-proc/tests/martin_moyce.rs`).
+/// the experiment within 20 % in `summary.json` (a coarse sanity check), the front at the best
+/// lead of the case's window, reported as `lead_s` within its bound ΔT ≤ 0.3 (0.0303 s), the
+/// column with no time shift. The validation (3 % at the best lead ΔT ≤ 0.3, d = 10 and 5 mm,
+/// docs/isph.md §9) is `fluid-proc/tests/martin_moyce.rs`.
 #[test]
 fn martin_moyce_dam_break_through_the_coordinator() {
     let out = Scratch::new("dambreak");
@@ -79,6 +80,12 @@ fn martin_moyce_dam_break_through_the_coordinator() {
     for r in refs {
         assert!(r["points_compared"].as_u64().unwrap() >= 3, "{r}");
         assert!(r["max_relative_error"].as_f64().unwrap() < 0.2, "{r}");
+        let lead = r["lead_s"].as_f64().unwrap();
+        if r["probe"] == "front_x_m" {
+            assert!(lead > 0.0 && lead <= 0.0303046, "{r}");
+        } else {
+            assert_eq!(lead, 0.0, "{r}");
+        }
     }
     assert!(out.join("plots/probe_front_x_m.png").exists());
 }
