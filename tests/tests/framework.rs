@@ -290,31 +290,41 @@ fn fluid_killed_mid_run_stops_the_run_cleanly() {
     );
 }
 
+/// Stops one participant of a long run (`fault` for both) with SIGSTOP and checks that the run
+/// ends within 10 s with the deadline error, whose text contains every one of `words`, the
+/// stopped participant killed and the other one gone (`assert_clean_failure`).
+fn stop_is_found_within_10_s(name: &str, stop_fluid: bool, fault: Option<&str>, words: &[&str]) {
+    let out = Scratch::new(name);
+    let (child, fluid, structure) = start_long_run(&out, &[], fault);
+    let pid = child.id();
+    let (stopped, other, label) = if stop_fluid {
+        (fluid, structure, "fluid participant prescribed-flow")
+    } else {
+        (structure, fluid, "structure participant rigid-structure")
+    };
+    signal(stopped, libc::SIGSTOP);
+    let (status, err, took) = finish(child, Duration::from_secs(20));
+    assert_eq!(status.code(), Some(1), "{err}");
+    assert!(took < Duration::from_secs(10), "{took:?}: {err}");
+    assert!(words.iter().all(|w| err.contains(w)), "{err}");
+    assert!(!alive(stopped), "the stopped participant was not killed");
+    assert_clean_failure(&out, pid, other, &err, label);
+}
+
 /// Issue acceptance (c): SIGSTOP of the structure → deadline error, same guarantees. With the
 /// default `run.step_timeout_s` (120 s): the silent heartbeat ends the run within
 /// `run.hang_floor_s` (5 s) of the stop, well inside the 10 s asked for.
 #[test]
 fn stopped_participant_hits_the_deadline() {
-    let out = Scratch::new("stop");
-    let (child, fluid, structure) = start_long_run(&out, &[], None);
-    let pid = child.id();
-    signal(structure, libc::SIGSTOP);
-    let (status, err, took) = finish(child, Duration::from_secs(20));
-    assert_eq!(status.code(), Some(1), "{err}");
-    assert!(took < Duration::from_secs(10), "{took:?}: {err}");
-    assert!(
-        err.contains("did not deliver")
-            && err.contains("stopped")
-            && err.contains("no heartbeat for 5.0 s (run.hang_floor_s)"),
-        "{err}"
-    );
-    assert!(!alive(structure), "the stopped participant was not killed");
-    assert_clean_failure(
-        &out,
-        pid,
-        fluid,
-        &err,
-        "structure participant rigid-structure",
+    stop_is_found_within_10_s(
+        "stop",
+        false,
+        None,
+        &[
+            "did not deliver",
+            "stopped",
+            "no heartbeat for 5.0 s (run.hang_floor_s)",
+        ],
     );
 }
 
@@ -323,26 +333,11 @@ fn stopped_participant_hits_the_deadline() {
 /// `run.hang_floor_s`, ten times the slowest window here being far less.
 #[test]
 fn stopped_participant_without_heartbeat_hits_the_pace_deadline() {
-    let out = Scratch::new("stop-nobeat");
-    let (child, fluid, structure) = start_long_run(&out, &[], Some("no_heartbeat@0"));
-    let pid = child.id();
-    signal(fluid, libc::SIGSTOP);
-    let (status, err, took) = finish(child, Duration::from_secs(20));
-    assert_eq!(status.code(), Some(1), "{err}");
-    assert!(took < Duration::from_secs(10), "{took:?}: {err}");
-    assert!(
-        err.contains("stopped")
-            && err.contains("no heartbeat from it")
-            && err.contains("run.hang_factor"),
-        "{err}"
-    );
-    assert!(!alive(fluid), "the stopped participant was not killed");
-    assert_clean_failure(
-        &out,
-        pid,
-        structure,
-        &err,
-        "fluid participant prescribed-flow",
+    stop_is_found_within_10_s(
+        "stop-nobeat",
+        true,
+        Some("no_heartbeat@0"),
+        &["stopped", "no heartbeat from it", "run.hang_factor"],
     );
 }
 
