@@ -16,7 +16,7 @@
 use rayon::prelude::*;
 
 use crate::fluid::Fluid;
-use crate::linalg3::{dot, norm2, sub};
+use crate::linalg3::{axpy, dot, norm2, sub};
 use crate::neighbours::lists::NeighbourLists;
 use crate::operators::OpContext;
 use crate::particles::{ParticleKind, Particles};
@@ -80,12 +80,6 @@ pub(crate) struct PressureForce {
     pub secondary: [f64; 3],
 }
 
-fn add(a: &mut [f64; 3], b: [f64; 3]) {
-    for k in 0..3 {
-        a[k] += b[k];
-    }
-}
-
 /// The two estimators of the bodies of solid particles, summed over each body's particles
 /// (`pms` = −V ⟨∇p⟩_i and `pair` from the corrector, docs/isph.md §6); walled bodies read zero.
 pub(crate) fn particle_body_forces(
@@ -97,8 +91,9 @@ pub(crate) fn particle_body_forces(
     let mut out = vec![PressureForce::default(); n_bodies];
     for (i, k) in kind.iter().enumerate() {
         if let ParticleKind::Solid(b) = *k {
-            add(&mut out[b as usize].primary, pms[i]);
-            add(&mut out[b as usize].secondary, pair[i]);
+            let f = &mut out[b as usize];
+            f.primary = axpy(f.primary, 1.0, pms[i]);
+            f.secondary = axpy(f.secondary, 1.0, pair[i]);
         }
     }
     out
@@ -114,7 +109,7 @@ pub(crate) fn particle_body_contacts(
     let mut out = vec![[0.0; 3]; n_bodies];
     for (i, k) in kind.iter().enumerate() {
         if let ParticleKind::Solid(b) = *k {
-            add(&mut out[b as usize], contact[i]);
+            out[b as usize] = axpy(out[b as usize], 1.0, contact[i]);
         }
     }
     out
@@ -174,9 +169,7 @@ pub(crate) fn image_pair_forces(
                         if e.mask & bit != 0 {
                             let fn_ = c * dot(e.rel, n);
                             let a = &mut acc[body as usize];
-                            for q in 0..3 {
-                                a[q] += fn_ * n[q];
-                            }
+                            *a = axpy(*a, fn_, n);
                         }
                     }
                 }
@@ -187,7 +180,7 @@ pub(crate) fn image_pair_forces(
             || vec![[0.0; 3]; n_bodies],
             |mut a, b| {
                 for (x, y) in a.iter_mut().zip(b) {
-                    add(x, y);
+                    *x = axpy(*x, 1.0, y);
                 }
                 a
             },
@@ -263,12 +256,6 @@ impl Fluid {
                 let p = self.water_pressure_at(*x);
                 [p * w[0], p * w[1], p * w[2]]
             })
-            .reduce(
-                || [0.0; 3],
-                |mut a, b| {
-                    add(&mut a, b);
-                    a
-                },
-            )
+            .reduce(|| [0.0; 3], |a, b| axpy(a, 1.0, b))
     }
 }

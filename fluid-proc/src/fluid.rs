@@ -10,7 +10,7 @@ use crate::body_force::{self, FaceQuadrature};
 use crate::error::{FluidError, invalid};
 use crate::free_surface::marrone2010::{self, FreeSurfaceCounts, MarroneParams};
 use crate::kernel::Kernel;
-use crate::linalg3::{Sym3, norm2};
+use crate::linalg3::{Sym3, axpy, norm2};
 use crate::neighbours::CellList;
 use crate::neighbours::grid::Grid;
 use crate::neighbours::lists::NeighbourLists;
@@ -475,9 +475,7 @@ impl Fluid {
                         let corr = walls.enforce_min_distance(x, v);
                         count += corr.acted as usize;
                         if let Some((b, dv)) = corr.body {
-                            for c in 0..3 {
-                                net[b as usize][c] -= mass * dv[c];
-                            }
+                            net[b as usize] = axpy(net[b as usize], -mass, dv);
                         }
                     }
                     (count, net)
@@ -487,9 +485,7 @@ impl Fluid {
                 || (0usize, vec![[0.0; 3]; n_bodies]),
                 |(ca, mut na), (cb, nb)| {
                     for (a, b) in na.iter_mut().zip(nb) {
-                        for c in 0..3 {
-                            a[c] += b[c];
-                        }
+                        *a = axpy(*a, 1.0, b);
                     }
                     (ca + cb, na)
                 },

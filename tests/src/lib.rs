@@ -206,6 +206,18 @@ pub fn alive(pid: u32) -> bool {
     !matches!(state, Some('Z') | Some('X') | None)
 }
 
+/// Waits until none of `pids` is alive or `timeout` has passed; returns whether they are gone.
+pub fn wait_until_gone(pids: &[u32], timeout: std::time::Duration) -> bool {
+    let t = std::time::Instant::now();
+    while pids.iter().any(|&p| alive(p)) {
+        if t.elapsed() >= timeout {
+            return false;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    true
+}
+
 /// Files whose names start with `prefix` in shared memory or iceoryx2's folders.
 fn files_with_prefix(prefix: &str) -> Vec<PathBuf> {
     let mut found = Vec::new();

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use integration_tests::{
     Csv, Scratch, alive, case, children_of, cmdline, coordinator, files_of_coordinator, roles,
-    run_case, run_files, run_ok, signal, summary,
+    run_case, run_files, run_ok, signal, summary, wait_until_gone,
 };
 
 /// Analytic drag ½ C_D(0) ρ U² D h with C_D(0) = 2.10 (default table), ρ = 1000 kg/m³,
@@ -246,12 +246,8 @@ fn assert_clean_failure(out: &Scratch, coordinator_pid: u32, other: u32, stderr:
         1,
         "expected one line: {stderr}"
     );
-    let t = Instant::now();
-    while alive(other) && t.elapsed() < Duration::from_secs(2) {
-        std::thread::sleep(Duration::from_millis(10));
-    }
     assert!(
-        !alive(other),
+        wait_until_gone(&[other], Duration::from_secs(2)),
         "the other participant {other} is still running"
     );
     let forces = Csv::read(&out.join("forces.csv"));
@@ -458,12 +454,8 @@ fn killed_coordinator_does_not_leave_participants_hanging() {
     assert_eq!(open_to_others(&run), Vec::<String>::new(), "while running");
     signal(pid, libc::SIGKILL);
     let _ = finish(child, Duration::from_secs(2));
-    let t = Instant::now();
-    while (alive(fluid) || alive(structure)) && t.elapsed() < Duration::from_secs(5) {
-        std::thread::sleep(Duration::from_millis(20));
-    }
     assert!(
-        !alive(fluid) && !alive(structure),
+        wait_until_gone(&[fluid, structure], Duration::from_secs(5)),
         "participants outlived their coordinator"
     );
     assert_eq!(
@@ -486,10 +478,7 @@ fn a_run_killed_outright_is_swept_by_the_next() {
         signal(p, libc::SIGKILL);
     }
     let _ = finish(child, Duration::from_secs(2));
-    let t = Instant::now();
-    while (alive(fluid) || alive(structure)) && t.elapsed() < Duration::from_secs(2) {
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    let _ = wait_until_gone(&[fluid, structure], Duration::from_secs(2));
     // (another test's coordinator may sweep them at any moment: whatever is left is checked)
     assert_eq!(open_to_others(&run), Vec::<String>::new(), "after the kill");
     let out2 = Scratch::new("killed-next");
