@@ -73,6 +73,24 @@ impl BodyForce {
     }
 }
 
+/// Particles per chunk of the bodies' parallel sums: each chunk is summed in index order and
+/// the chunks' sums in chunk order ([`ordered_sum`]), so a body's force does not depend on how
+/// rayon splits the work (a parallel fold/reduce's grouping follows the work stealing, and the
+/// last digits of the force changed from run to run).
+pub(crate) const SUM_CHUNK: usize = 4096;
+
+/// The per-body sums of `chunks`, added in order.
+pub(crate) fn ordered_sum(chunks: Vec<Vec<[f64; 3]>>, n_bodies: usize) -> Vec<[f64; 3]> {
+    chunks
+        .into_iter()
+        .fold(vec![[0.0; 3]; n_bodies], |mut total, chunk| {
+            for (t, c) in total.iter_mut().zip(chunk) {
+                *t = axpy(*t, 1.0, c);
+            }
+            total
+        })
+}
+
 /// The pressure parts of one body's force (without contact), N.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct PressureForce {
@@ -132,14 +150,15 @@ pub(crate) fn image_pair_forces(
     let walls: &Walls = ctx.walls;
     let k = ctx.kernel;
     let v2 = ctx.volume * ctx.volume;
-    (0..parts.len())
+    let len = parts.len();
+    let chunks: Vec<Vec<[f64; 3]>> = (0..len.div_ceil(SUM_CHUNK))
         .into_par_iter()
-        .fold(
-            || vec![[0.0; 3]; n_bodies],
-            |mut acc, i| {
+        .map(|chunk| {
+            let mut acc = vec![[0.0; 3]; n_bodies];
+            for i in chunk * SUM_CHUNK..len.min((chunk + 1) * SUM_CHUNK) {
                 let near = &parts.near[i];
                 if parts.kind[i] != ParticleKind::Fluid || near.is_empty() {
-                    return acc;
+                    continue;
                 }
                 // The body faces among the particle's near walls: (bit, body, normal).
                 let mut body_faces = [(0u8, 0u16, [0.0; 3]); MAX_NEAR];
@@ -152,7 +171,7 @@ pub(crate) fn image_pair_forces(
                     }
                 }
                 if n_body_faces == 0 {
-                    return acc;
+                    continue;
                 }
                 for e in &nb.img[nb.img_row(i)] {
                     let faces = &body_faces[..n_body_faces];
@@ -173,18 +192,11 @@ pub(crate) fn image_pair_forces(
                         }
                     }
                 }
-                acc
-            },
-        )
-        .reduce(
-            || vec![[0.0; 3]; n_bodies],
-            |mut a, b| {
-                for (x, y) in a.iter_mut().zip(b) {
-                    *x = axpy(*x, 1.0, y);
-                }
-                a
-            },
-        )
+            }
+            acc
+        })
+        .collect();
+    ordered_sum(chunks, n_bodies)
 }
 
 /// Midpoint quadrature of a walled body's faces that meet water (the faces of `Walls`, so a
@@ -249,6 +261,7 @@ impl Fluid {
     /// Second estimator of a walled body: F = −∮ p n dA, p the water's pressure at each tile
     /// ([`Fluid::water_pressure_at`], the `face_pressure` probe's reading), N.
     pub(crate) fn face_integral(&self, q: &FaceQuadrature) -> [f64; 3] {
+        // In tile order (`ordered_sum`'s reason).
         q.points
             .par_iter()
             .zip(q.weights.par_iter())
@@ -256,6 +269,8 @@ impl Fluid {
                 let p = self.water_pressure_at(*x);
                 [p * w[0], p * w[1], p * w[2]]
             })
-            .reduce(|| [0.0; 3], |a, b| axpy(a, 1.0, b))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold([0.0; 3], |a, b| axpy(a, 1.0, b))
     }
 }

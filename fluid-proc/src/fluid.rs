@@ -459,37 +459,35 @@ impl Fluid {
         // A walled body receives what its faces' safety net takes from the water.
         let walls = &self.walls;
         let mass = self.mass;
-        let (corrections, net) = self
+        // In fixed chunks, so that the bodies' sums do not depend on rayon's split
+        // (`body_force::SUM_CHUNK`).
+        let chunks: Vec<(usize, Vec<[f64; 3]>)> = self
             .parts
             .x
-            .par_iter_mut()
-            .zip(self.parts.v.par_iter_mut())
-            .zip(self.parts.kind.par_iter())
-            .fold(
-                || (0usize, vec![[0.0; 3]; n_bodies]),
-                |(mut count, mut net), ((x, v), k)| {
-                    if *k == ParticleKind::Fluid {
-                        for c in 0..3 {
-                            x[c] += dt * v[c];
-                        }
-                        let corr = walls.enforce_min_distance(x, v);
-                        count += corr.acted as usize;
-                        if let Some((b, dv)) = corr.body {
-                            net[b as usize] = axpy(net[b as usize], -mass, dv);
-                        }
+            .par_chunks_mut(body_force::SUM_CHUNK)
+            .zip(self.parts.v.par_chunks_mut(body_force::SUM_CHUNK))
+            .zip(self.parts.kind.par_chunks(body_force::SUM_CHUNK))
+            .map(|((xs, vs), ks)| {
+                let mut count = 0;
+                let mut net = vec![[0.0; 3]; n_bodies];
+                for ((x, v), k) in xs.iter_mut().zip(vs.iter_mut()).zip(ks) {
+                    if *k != ParticleKind::Fluid {
+                        continue;
                     }
-                    (count, net)
-                },
-            )
-            .reduce(
-                || (0usize, vec![[0.0; 3]; n_bodies]),
-                |(ca, mut na), (cb, nb)| {
-                    for (a, b) in na.iter_mut().zip(nb) {
-                        *a = axpy(*a, 1.0, b);
+                    for c in 0..3 {
+                        x[c] += dt * v[c];
                     }
-                    (ca + cb, na)
-                },
-            );
+                    let corr = walls.enforce_min_distance(x, v);
+                    count += corr.acted as usize;
+                    if let Some((b, dv)) = corr.body {
+                        net[b as usize] = axpy(net[b as usize], -mass, dv);
+                    }
+                }
+                (count, net)
+            })
+            .collect();
+        let corrections: usize = chunks.iter().map(|(c, _)| c).sum();
+        let net = body_force::ordered_sum(chunks.into_iter().map(|(_, n)| n).collect(), n_bodies);
         for (b, bf) in self.body_forces.iter_mut().enumerate() {
             let fc: [f64; 3] = std::array::from_fn(|k| (contact[b][k] + net[b][k]) / dt);
             let p = &pressure[b];
