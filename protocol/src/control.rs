@@ -1,8 +1,7 @@
 //! Control-plane messages (handshake, per-window reports, errors, shutdown), encoded with
-//! serde + bincode 2.
+//! serde + bincode 2 ([`crate::codec`]).
 //!
-//! This is the only module that names `bincode`, so the encoding can be replaced without touching
-//! any solver. bincode is not self-describing: variants and fields are only ever appended, never
+//! bincode is not self-describing: variants and fields are only ever appended, never
 //! reordered or removed, and every message starts with the protocol major version
 //! ([`Envelope::protocol_major`]) so that a peer of another major version is refused with a clear
 //! message instead of a decoding error.
@@ -231,26 +230,23 @@ pub fn encode<M: Serialize>(message: &M) -> Result<Vec<u8>, ProtocolError> {
         protocol_minor: PROTOCOL_MINOR,
         message,
     };
-    bincode::serde::encode_to_vec(&envelope, bincode::config::standard())
-        .map_err(|e| ProtocolError::Encoding(format!("encode: {e}")))
+    crate::codec::to_bytes(&envelope).map_err(|e| ProtocolError::Encoding(format!("encode: {e}")))
 }
 
 /// Decodes a message, refusing another protocol major version.
 pub fn decode<M: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<M, ProtocolError> {
     // The major version is the first field: read it alone first, so that a peer of another
     // major version gets a version message rather than a garbled decoding error.
-    let (major, _): (u32, usize) =
-        bincode::serde::decode_from_slice(bytes, bincode::config::standard())
-            .map_err(|e| ProtocolError::Encoding(format!("decode version: {e}")))?;
+    let (major, _): (u32, usize) = crate::codec::from_bytes_prefix(bytes)
+        .map_err(|e| ProtocolError::Encoding(format!("decode version: {e}")))?;
     if major != PROTOCOL_MAJOR {
         return Err(ProtocolError::Version {
             ours: PROTOCOL_MAJOR,
             theirs: major,
         });
     }
-    let (envelope, _): (Envelope<M>, usize) =
-        bincode::serde::decode_from_slice(bytes, bincode::config::standard())
-            .map_err(|e| ProtocolError::Encoding(format!("decode: {e}")))?;
+    let (envelope, _): (Envelope<M>, usize) = crate::codec::from_bytes_prefix(bytes)
+        .map_err(|e| ProtocolError::Encoding(format!("decode: {e}")))?;
     Ok(envelope.message)
 }
 
@@ -308,7 +304,7 @@ mod tests {
             protocol_minor: 0,
             message: Down::Shutdown { reason: "x".into() },
         };
-        let bytes = bincode::serde::encode_to_vec(&envelope, bincode::config::standard()).unwrap();
+        let bytes = crate::codec::to_bytes(&envelope).unwrap();
         match decode::<Down>(&bytes) {
             Err(ProtocolError::Version { ours, theirs }) => {
                 assert_eq!((ours, theirs), (PROTOCOL_MAJOR, PROTOCOL_MAJOR + 1))

@@ -21,6 +21,8 @@ pub mod case;
 #[cfg(any(test, feature = "test-fixtures"))]
 pub mod case_fixture;
 pub mod channel;
+pub mod checkpoint;
+pub mod codec;
 pub mod control;
 pub mod fault;
 pub mod link;

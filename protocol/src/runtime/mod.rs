@@ -48,6 +48,34 @@ pub trait Participant: Sized {
 
     /// Counts for the run summary, e.g. `("particles", n)` or `("elements", n)`.
     fn counts(&self) -> Vec<(String, u64)>;
+
+    /// Whether the solver can write its state into a checkpoint ([`Participant::save`]) and
+    /// continue from one ([`Participant::restore`]). A participant says so at the handshake;
+    /// the coordinator refuses checkpointing up front when one cannot.
+    const CHECKPOINTS: bool = false;
+
+    /// Appends the solver's full state after the windows done so far to `out`: everything the
+    /// next window reads (state, histories, the lists the next step reuses), so that
+    /// [`Participant::restore`] continues bit for bit as if the run had not stopped. Called
+    /// between windows. The runtime frames, checksums and writes the bytes
+    /// ([`crate::checkpoint`]); encode with [`crate::codec`].
+    fn save(&self, out: &mut Vec<u8>) -> Result<(), SolverError> {
+        let _ = out;
+        Err(SolverError::config(format!(
+            "{} cannot checkpoint",
+            Self::NAME
+        )))
+    }
+
+    /// Builds the solver from the case (as [`Participant::start`]) and a state written by
+    /// [`Participant::save`] after `setup.resume_step` windows, instead of the state at t = 0.
+    fn restore(setup: &Setup, state: &[u8]) -> Result<Self, SolverError> {
+        let _ = (setup, state);
+        Err(SolverError::config(format!(
+            "{} cannot restart from a checkpoint",
+            Self::NAME
+        )))
+    }
 }
 
 /// What a solver is told when the run starts.
@@ -65,6 +93,9 @@ pub struct Setup {
     pub n_steps: u64,
     /// Whether another solver is coupled to this one.
     pub coupled: bool,
+    /// Windows already done: 0 for a new run, the checkpoint's window count for a resumed one
+    /// (then the solver is built with [`Participant::restore`]).
+    pub resume_step: u64,
 }
 
 /// The window a solver is asked to advance through: t_n -> t_n + dt.

@@ -360,6 +360,7 @@ impl<L: Endpoint> Session<L> {
             dt_s: welcome.dt_s,
             n_steps: welcome.n_steps,
             coupled: welcome.coupled,
+            resume_step: 0,
         };
         Ok(Session {
             conn,
