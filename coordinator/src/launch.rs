@@ -216,8 +216,15 @@ pub fn spawn(
     run_id: &str,
     case_dir: &Path,
     log: &Path,
+    append: bool,
 ) -> Result<Child, String> {
-    let file = std::fs::File::create(log)
+    // A resumed run goes on in the logs of the run it resumes.
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .write(true)
+        .append(append)
+        .truncate(!append)
+        .open(log)
         .map_err(|e| format!("cannot create the log {}: {e}", log.display()))?;
     let err_file = file
         .try_clone()

@@ -178,8 +178,9 @@ pub fn check_command(path: &Path, overrides: &[String]) -> u8 {
 }
 
 /// Output files a previous run leaves; `--overwrite` removes exactly these.
-const OUTPUT_ENTRIES: [&str; 7] = [
+const OUTPUT_ENTRIES: [&str; 8] = [
     "summary.json",
+    "checkpoints",
     "forces.csv",
     "probes.csv",
     "coupling.csv",
@@ -257,19 +258,72 @@ pub fn run_command(
         eprintln!("error: {e}");
         return EXIT_FAILED;
     }
-    let interrupted = Arc::new(AtomicBool::new(false));
-    let flag = interrupted.clone();
-    if let Err(e) =
-        ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
-    {
-        eprintln!("warning: Ctrl-C will not stop the run cleanly: {e}");
+    execute_run(&loaded, &specs, out, quiet, None)
+}
+
+/// `coordinator resume OUT_DIR`: goes on with the run in `out` from its newest complete
+/// checkpoint (with `from_previous`, the one before), with the case the run was started with;
+/// returns the process exit code.
+pub fn resume_command(out: &Path, from_previous: bool, quiet: bool) -> u8 {
+    let resume = match run::find_checkpoint(out, from_previous) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return EXIT_INVALID;
+        }
+    };
+    let state = &resume.state;
+    let case_path = PathBuf::from(&state.case_path);
+    let prepared = check_case(&case_path, &state.merged_toml, &[]).and_then(|mut loaded| {
+        loaded.overrides = state.overrides.clone();
+        let specs = launch::participants(&loaded)?;
+        Ok((loaded, specs))
+    });
+    let (loaded, specs) = match prepared {
+        Ok(v) => v,
+        Err(errors) => {
+            eprintln!(
+                "error: the case of the checkpoint in {} is no longer valid here:",
+                resume.folder.display()
+            );
+            print_errors(&errors);
+            return EXIT_INVALID;
+        }
+    };
+    if state.step >= loaded.case.n_steps() {
+        eprintln!(
+            "error: {}: the checkpoint is at the end of the run ({} windows); nothing to resume",
+            resume.folder.display(),
+            state.step
+        );
+        return EXIT_INVALID;
     }
+    if !quiet {
+        eprintln!(
+            "resuming {} from {} (t = {} s)",
+            loaded.path.display(),
+            resume.folder.display(),
+            state.step as f64 * loaded.case.run.dt_s
+        );
+    }
+    execute_run(&loaded, &specs, out, quiet, Some(resume))
+}
+
+/// Runs `loaded` into `out` (new, or resumed from a checkpoint) and reports how it ended.
+fn execute_run(
+    loaded: &LoadedCase,
+    specs: &[ParticipantSpec],
+    out: &Path,
+    quiet: bool,
+    resume: Option<run::Resume>,
+) -> u8 {
     let options = run::RunOptions {
         out_dir: PathBuf::from(out),
         quiet,
-        interrupted,
+        interrupted: interrupt_flag(),
+        resume,
     };
-    let result = run::run(&loaded, &specs, &options);
+    let result = run::run(loaded, specs, &options);
     let s = &result.summary;
     match result.status {
         run::Status::Completed => {

@@ -37,6 +37,23 @@ enum Command {
         /// Replace the outputs of a previous run in the output folder.
         #[arg(long)]
         overwrite: bool,
+        /// Write a checkpoint every T seconds of simulated time (sets
+        /// output.checkpoint_every_s; `coordinator resume` goes on from the newest).
+        #[arg(long, value_name = "T")]
+        checkpoint_every_s: Option<f64>,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Go on with a run that stopped (killed, crashed, failed) from its newest complete
+    /// checkpoint, with the case it was started with; its CSV files go on from the
+    /// checkpoint's rows, so the outputs equal those of a run that never stopped.
+    Resume {
+        /// The output folder of the run.
+        out_dir: PathBuf,
+        /// Start from the checkpoint before the newest (if the newest is damaged).
+        #[arg(long)]
+        from_previous: bool,
         /// No progress output.
         #[arg(long)]
         quiet: bool,
@@ -129,8 +146,20 @@ fn main() -> ExitCode {
             out,
             overrides,
             overwrite,
+            checkpoint_every_s,
             quiet,
-        } => coordinator::run_command(&case, &out, &overrides, overwrite, quiet),
+        } => {
+            let mut overrides = overrides;
+            if let Some(t) = checkpoint_every_s {
+                overrides.push(format!("output.checkpoint_every_s={t}"));
+            }
+            coordinator::run_command(&case, &out, &overrides, overwrite, quiet)
+        }
+        Command::Resume {
+            out_dir,
+            from_previous,
+            quiet,
+        } => coordinator::resume_command(&out_dir, from_previous, quiet),
         Command::Sweep {
             case,
             out,

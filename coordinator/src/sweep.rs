@@ -146,6 +146,7 @@ pub fn sweep(o: &SweepOptions<'_>) -> u8 {
                 out_dir: dir.clone(),
                 quiet: o.quiet,
                 interrupted: interrupted.clone(),
+                resume: None,
             },
         );
         if let Some(m) = &result.message {

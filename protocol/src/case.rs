@@ -532,6 +532,13 @@ pub struct Output {
     /// snapshot time), s.
     #[serde(default)]
     pub images_at_s: Vec<f64>,
+    /// Checkpoint interval, s (rounded to whole windows); absent or 0 = no checkpoints
+    /// (`coordinator run --checkpoint-every-s` sets it; docs/protocol.md, "Checkpoints").
+    pub checkpoint_every_s: Option<f64>,
+    /// How many complete checkpoints are kept (the newest); default 2, so that
+    /// `coordinator resume --from-previous` has one to fall back on.
+    #[serde(default = "defaults::checkpoint_keep")]
+    pub checkpoint_keep: u64,
 }
 
 impl Default for Output {
@@ -541,11 +548,21 @@ impl Default for Output {
             plots: true,
             references: Vec::new(),
             images_at_s: Vec::new(),
+            checkpoint_every_s: None,
+            checkpoint_keep: defaults::checkpoint_keep(),
         }
     }
 }
 
 impl Output {
+    /// Windows between checkpoints with windows of `dt_s` (0 = none).
+    pub fn checkpoint_every(&self, dt_s: f64) -> u64 {
+        match self.checkpoint_every_s {
+            Some(t) if t > 0.0 => ((t / dt_s).round() as u64).max(1),
+            _ => 0,
+        }
+    }
+
     /// Windows between snapshots for a run of `end_time_s` with `dt_s` (0 = no snapshots).
     pub fn snapshot_every(&self, end_time_s: f64, dt_s: f64) -> u64 {
         let interval = self.vtk_interval_s.unwrap_or(end_time_s / 20.0);

@@ -181,6 +181,47 @@ pub struct Failure {
     pub message: String,
 }
 
+/// Whether a participant can checkpoint (protocol minor 3): sent right before [`Ready`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Checkpointing {
+    /// The solver can save its state and continue from it
+    /// ([`crate::runtime::Participant::CHECKPOINTS`]).
+    pub supported: bool,
+}
+
+/// The coordinator asks for a checkpoint after `step` windows (protocol minor 3): the
+/// participant writes its state into `folder` (as [`crate::checkpoint::file_in`] names it) and
+/// answers [`Checkpointed`]. Sent between windows, once the participant has reported window
+/// `step − 1`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CheckpointRequest {
+    /// Windows done.
+    pub step: u64,
+    /// The checkpoint's (partial) folder.
+    pub folder: String,
+}
+
+/// A participant's state is on disk (answer to [`CheckpointRequest`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpointed {
+    /// Windows done.
+    pub step: u64,
+    /// Size of the file written, bytes.
+    pub bytes: u64,
+    /// Wall time of the save and the write (fsync included), s.
+    pub write_s: f64,
+}
+
+/// Start from a checkpoint instead of t = 0 (protocol minor 3): sent right before the
+/// [`Welcome`] of a resumed run, only to participants that said minor ≥ 3 in their hello.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ResumeFrom {
+    /// Windows done at the checkpoint.
+    pub step: u64,
+    /// The checkpoint's folder.
+    pub folder: String,
+}
+
 /// Messages from a participant to the coordinator.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Up {
@@ -195,6 +236,10 @@ pub enum Up {
     /// A fluid's reaction kernel, sent before [`Ready`] (protocol minor 1; appended last so
     /// that the variants of minor 0 keep their encoding).
     ReactionSpreading(ReactionSpreading),
+    /// Whether the participant can checkpoint, sent before [`Ready`] (protocol minor 3).
+    Checkpointing(Checkpointing),
+    /// A checkpoint file is written (protocol minor 3).
+    Checkpointed(Checkpointed),
 }
 
 /// The shutdown reason of a run that reached its end time.
@@ -210,6 +255,10 @@ pub enum Down {
         /// Why (`completed`, `interrupted`, `<peer> failed: …`).
         reason: String,
     },
+    /// Write a checkpoint (protocol minor 3).
+    Checkpoint(CheckpointRequest),
+    /// Start from a checkpoint; comes before the welcome (protocol minor 3).
+    Resume(ResumeFrom),
 }
 
 /// What goes on the wire: the protocol major version first, then the message.
@@ -290,6 +339,12 @@ mod tests {
                 }),
             }),
             Up::ReactionSpreading(ReactionSpreading { kernel: None }),
+            Up::Checkpointing(Checkpointing { supported: true }),
+            Up::Checkpointed(Checkpointed {
+                step: 40,
+                bytes: 1 << 20,
+                write_s: 0.25,
+            }),
         ];
         for m in msgs {
             let bytes = encode(&m).unwrap();
@@ -310,6 +365,27 @@ mod tests {
                 assert_eq!((ours, theirs), (PROTOCOL_MAJOR, PROTOCOL_MAJOR + 1))
             }
             other => panic!("expected a version error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn down_messages_round_trip_through_bincode() {
+        let msgs = vec![
+            Down::Shutdown {
+                reason: "completed".into(),
+            },
+            Down::Checkpoint(CheckpointRequest {
+                step: 40,
+                folder: "out/checkpoints/.step_000000040.partial".into(),
+            }),
+            Down::Resume(ResumeFrom {
+                step: 40,
+                folder: "out/checkpoints/step_000000040".into(),
+            }),
+        ];
+        for m in msgs {
+            let bytes = encode(&m).unwrap();
+            assert_eq!(decode::<Down>(&bytes).unwrap(), m);
         }
     }
 

@@ -46,7 +46,12 @@ pub const PROTOCOL_MAJOR: u32 = 1;
 ///   `run.hang_floor_s`" rather than to the pace of the run (docs/protocol.md, "Deadlines").
 ///   Nothing else changes: a coordinator of minor < 2 takes a heartbeat for a wake-up, and a
 ///   participant of minor < 2 is judged by the pace of the run.
-pub const PROTOCOL_MINOR: u32 = 2;
+/// - 3: checkpoints. A participant sends [`control::Up::Checkpointing`] right before its
+///   `Ready`, answers [`control::Down::Checkpoint`] between windows with
+///   [`control::Up::Checkpointed`], and takes a [`control::Down::Resume`] before its welcome.
+///   A coordinator asks for none of this from a participant of minor < 3 (it refuses to
+///   checkpoint or resume a run with one, before the first window).
+pub const PROTOCOL_MINOR: u32 = 3;
 
 /// Errors of the transport and the protocol.
 #[derive(Debug, Clone, PartialEq)]

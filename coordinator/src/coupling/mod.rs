@@ -126,6 +126,16 @@ struct MemberHydro {
     coupled: bool,
 }
 
+/// The state a [`CouplingModel`] carries between windows ([`CouplingModel::state`]).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CouplingState {
+    /// Normal relative velocity of each sub-member in the last window, by (element id,
+    /// sub-member index), m/s.
+    pub flow_memory: Vec<((u64, u32), [f64; 3])>,
+    /// Member-windows where the undisturbed-velocity estimate had no fixed point.
+    pub estimate_fallbacks: u64,
+}
+
 /// The coupling model of one run.
 pub struct CouplingModel {
     /// Density, gravity, C_D, λ thresholds and buoyancy switch of eqs. (18)–(21).
@@ -291,6 +301,32 @@ impl CouplingModel {
     /// so that the member's drag used its sampled velocity in that window.
     pub fn estimate_fallbacks(&self) -> u64 {
         self.estimate_fallbacks
+    }
+
+    /// What the model carries from one window to the next, for a checkpoint: the previous
+    /// window's flow per sub-member (`upstream = "local_flow"`), sorted by key, and the count of
+    /// estimate fallbacks. Everything else is rebuilt from the case and the window's segments.
+    pub fn state(&self) -> CouplingState {
+        let mut flow_memory: Vec<((u64, u32), [f64; 3])> = self
+            .flow_memory
+            .iter()
+            .map(|(k, v)| (*k, [v.x, v.y, v.z]))
+            .collect();
+        flow_memory.sort_by_key(|(k, _)| *k);
+        CouplingState {
+            flow_memory,
+            estimate_fallbacks: self.estimate_fallbacks,
+        }
+    }
+
+    /// Continues from a [`CouplingModel::state`] (a resumed run).
+    pub fn restore(&mut self, state: &CouplingState) {
+        self.flow_memory = state
+            .flow_memory
+            .iter()
+            .map(|(k, v)| (*k, V3::new(v[0], v[1], v[2])))
+            .collect();
+        self.estimate_fallbacks = state.estimate_fallbacks;
     }
 
     /// Whether the drag law uses undisturbed-velocity estimates this run.

@@ -9,10 +9,12 @@
 //! | `vtk/fluid_<step>.vtu`, `vtk/structure_<step>.vtu`, `vtk/*.pvd` | snapshots for ParaView |
 //! | `plots/*.png` | force and probe histories |
 //! | `logs/<role>.log` | what each participant printed |
+//! | `checkpoints/step_<n>/` | the last checkpoints, when asked for (`resume`) |
 
 pub mod csv;
 pub mod plots;
 pub mod reference;
+pub mod resume;
 pub mod summary;
 pub mod vtu;
 
@@ -45,6 +47,41 @@ pub const FORCE_COLUMNS: [&str; 14] = [
 /// Error writing an output file.
 pub fn io_error(path: &Path, e: impl std::fmt::Display) -> String {
     format!("writing {}: {e}", path.display())
+}
+
+/// The header lines of `forces.csv`, `probes.csv` and `coupling.csv`.
+fn headers(probe_names: &[String]) -> [Vec<String>; 3] {
+    let mut force_header: Vec<String> = FORCE_COLUMNS.iter().map(|s| s.to_string()).collect();
+    force_header.extend(
+        [
+            "wet_length_m",
+            "wet_sub_members",
+            "sampled_vx_m_s",
+            "sampled_vy_m_s",
+            "sampled_vz_m_s",
+            "self_slowing_m_s",
+        ]
+        .map(String::from),
+    );
+    let mut probe_header = vec!["time_s".to_string()];
+    probe_header.extend(probe_names.iter().cloned());
+    let coupling_header: Vec<String> = [
+        "time_s",
+        "sub_members",
+        "wet_sub_members",
+        "drag_x_n",
+        "drag_y_n",
+        "drag_z_n",
+        "reaction_sent_x_n",
+        "reaction_sent_y_n",
+        "reaction_sent_z_n",
+        "reaction_applied_x_n",
+        "reaction_applied_y_n",
+        "reaction_applied_z_n",
+    ]
+    .map(String::from)
+    .to_vec();
+    [force_header, probe_header, coupling_header]
 }
 
 /// A series of snapshots of one participant.
@@ -128,47 +165,30 @@ impl Outputs {
         member_names: Vec<String>,
         probe_names: Vec<String>,
     ) -> Result<Outputs, String> {
+        Outputs::open(dir, member_names, probe_names, |path, header| {
+            CsvFile::create(path, header)
+        })
+    }
+
+    /// Creates the folders and opens `forces.csv`, `probes.csv` and `coupling.csv` with
+    /// `open(path, header)`.
+    fn open(
+        dir: &Path,
+        member_names: Vec<String>,
+        probe_names: Vec<String>,
+        mut open: impl FnMut(&Path, &[String]) -> std::io::Result<CsvFile>,
+    ) -> Result<Outputs, String> {
         for sub in ["vtk", "plots", "logs"] {
             let p = dir.join(sub);
             std::fs::create_dir_all(&p).map_err(|e| io_error(&p, e))?;
         }
-        let mut force_header: Vec<String> = FORCE_COLUMNS.iter().map(|s| s.to_string()).collect();
-        force_header.extend(
-            [
-                "wet_length_m",
-                "wet_sub_members",
-                "sampled_vx_m_s",
-                "sampled_vy_m_s",
-                "sampled_vz_m_s",
-                "self_slowing_m_s",
-            ]
-            .map(String::from),
-        );
-        let open = |name: &str, header: &[String]| {
+        let [force_header, probe_header, coupling_header] = headers(&probe_names);
+        let mut open = |name: &str, header: &[String]| {
             let p = dir.join(name);
-            CsvFile::create(&p, header).map_err(|e| io_error(&p, e))
+            open(&p, header).map_err(|e| io_error(&p, e))
         };
         let forces = open("forces.csv", &force_header)?;
-        let mut probe_header = vec!["time_s".to_string()];
-        probe_header.extend(probe_names.iter().cloned());
         let probes = open("probes.csv", &probe_header)?;
-        let coupling_header: Vec<String> = [
-            "time_s",
-            "sub_members",
-            "wet_sub_members",
-            "drag_x_n",
-            "drag_y_n",
-            "drag_z_n",
-            "reaction_sent_x_n",
-            "reaction_sent_y_n",
-            "reaction_sent_z_n",
-            "reaction_applied_x_n",
-            "reaction_applied_y_n",
-            "reaction_applied_z_n",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
         let coupling = open("coupling.csv", &coupling_header)?;
         Ok(Outputs {
             dir: dir.to_path_buf(),
@@ -201,6 +221,11 @@ impl Outputs {
                 window,
             });
         }
+    }
+
+    /// The probe columns, in the order of `probes.csv`.
+    pub fn probe_names(&self) -> &[String] {
+        &self.probe_names
     }
 
     /// How each probe with reference data compares with it.

@@ -3,10 +3,10 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Wall-time split of the run, s.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Timings {
     /// Fluid solver time (advance, sampling, and probes/snapshots after the advance), as the
     /// fluid reported it.
@@ -24,10 +24,12 @@ pub struct Timings {
     pub output: f64,
     /// Start-up: launching the participants and the handshake.
     pub startup: f64,
+    /// Writing checkpoints (participants' saves and the coordinator's file), s.
+    pub checkpoint: f64,
 }
 
 /// Summary of one named statistic over the windows.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct StatSummary {
     /// Mean over the windows that reported it.
     pub mean: f64,
@@ -54,7 +56,7 @@ impl StatSummary {
 }
 
 /// One event of the run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EventRecord {
     /// Kind (e.g. `fracture`).
     pub kind: String,
@@ -105,7 +107,7 @@ pub struct ParticipantRecord {
 }
 
 /// Momentum bookkeeping across the seam (paper eq. (24)).
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Momentum {
     /// Largest |Σ reactions sent to the fluid + Σ drag on the structure| over the windows, N.
     pub max_sent_imbalance_n: f64,
@@ -132,6 +134,9 @@ pub struct Summary {
     pub sim_time_s: f64,
     /// Wall time of the whole run, s.
     pub wall_time_s: f64,
+    /// The window count of the checkpoint this run was resumed from (`coordinator resume`;
+    /// `wall_time_s` then includes the earlier parts), or null.
+    pub resumed_from_step: Option<u64>,
     /// Wall-time split.
     pub timings_s: Timings,
     /// Counts (particles, elements, sub-members …).

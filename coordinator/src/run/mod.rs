@@ -13,9 +13,12 @@
 //!  8 S, F -> C done(n), probes, snapshots -> C writes outputs, starts n+1 or shuts down
 //! ```
 
+mod checkpoint;
 mod deadline;
 mod peers;
 mod window;
+
+pub use checkpoint::{CoordinatorState, Resume, find as find_checkpoint};
 
 use std::collections::{BTreeMap, VecDeque};
 use std::path::{Path, PathBuf};
@@ -24,7 +27,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 use protocol::Role;
-use protocol::control::{Down, SHUTDOWN_COMPLETED, Up, Welcome};
+use protocol::control::{Down, ResumeFrom, SHUTDOWN_COMPLETED, Up, Welcome};
 use protocol::link::{
     CoordinatorFluidLink, CoordinatorStructureLink, coordinator_doorbell, coordinator_node,
 };
@@ -76,6 +79,8 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Set by the Ctrl-C handler.
     pub interrupted: Arc<AtomicBool>,
+    /// The checkpoint to go on from (`coordinator resume`), or `None` for a new run.
+    pub resume: Option<Resume>,
 }
 
 /// Mutable bookkeeping of a run.
@@ -107,6 +112,11 @@ pub fn run(loaded: &LoadedCase, specs: &[ParticipantSpec], options: &RunOptions)
         failure: None,
         references: Vec::new(),
     };
+    let resumed_from = options.resume.as_ref().map(|r| r.state.step);
+    let wall_before = options.resume.as_ref().map_or(0.0, |r| r.state.wall_s);
+    if let Some(r) = &options.resume {
+        r.state.ledger.restore(&mut ledger, r.state.step);
+    }
     let mut participants: Vec<ParticipantRecord> = Vec::new();
     let mut drag_source = String::new();
     let outcome = execute(
@@ -159,7 +169,8 @@ pub fn run(loaded: &LoadedCase, specs: &[ParticipantSpec], options: &RunOptions)
         steps: ledger.steps,
         steps_planned: loaded.case.n_steps(),
         sim_time_s: ledger.steps as f64 * dt,
-        wall_time_s: started.elapsed().as_secs_f64(),
+        wall_time_s: wall_before + started.elapsed().as_secs_f64(),
+        resumed_from_step: resumed_from,
         timings_s: ledger.timings.clone(),
         counts: ledger.counts.clone(),
         ppe_iterations: ledger.stats.get("fluid.ppe_iterations").cloned(),
@@ -214,25 +225,26 @@ fn execute(
         pace: deadline::Pace::new(deadline::HangRule::of(&loaded.case.run)),
     };
     // Services first, then the processes that open them.
+    let append = options.resume.is_some();
     for spec in specs {
         let log = logs.join(format!("{}.log", spec.role));
         match spec.role {
             Role::Fluid => {
                 let link = CoordinatorFluidLink::create(&node, run_id, capacity)
                     .map_err(|e| Stop::coordinator(e.to_string()))?;
-                let peer = start_peer(spec, run_id, &loaded.dir, log)?;
+                let peer = start_peer(spec, run_id, &loaded.dir, log, append)?;
                 fleet.fluid = Some(FluidPeer { peer, link });
             }
             Role::Structure => {
                 let link = CoordinatorStructureLink::create(&node, run_id, capacity)
                     .map_err(|e| Stop::coordinator(e.to_string()))?;
-                let peer = start_peer(spec, run_id, &loaded.dir, log)?;
+                let peer = start_peer(spec, run_id, &loaded.dir, log, append)?;
                 fleet.structure = Some(StructurePeer { peer, link });
             }
         }
     }
-    let result = handshake(loaded, run_id, &mut fleet, ledger).and_then(|started| {
-        ledger.timings.startup = t0.elapsed().as_secs_f64();
+    let result = handshake(loaded, options, run_id, &mut fleet, ledger).and_then(|started| {
+        ledger.timings.startup += t0.elapsed().as_secs_f64();
         window::step_all(
             loaded,
             options,
@@ -282,8 +294,9 @@ fn start_peer(
     run_id: &RunId,
     case_dir: &Path,
     log: PathBuf,
+    append: bool,
 ) -> Result<Peer, Stop> {
-    let child = spawn(spec, run_id.as_str(), case_dir, &log).map_err(|e| Stop {
+    let child = spawn(spec, run_id.as_str(), case_dir, &log, append).map_err(|e| Stop {
         who: format!("{} participant {}", spec.role, spec.solver),
         reason: e,
         interrupted: false,
@@ -312,6 +325,7 @@ fn relative(path: &Path, base: &Path) -> String {
 /// then the structure's) with their initial values, and the snapshot interval.
 fn handshake(
     loaded: &LoadedCase,
+    options: &RunOptions,
     run_id: &RunId,
     fleet: &mut Fleet,
     ledger: &mut Ledger,
@@ -347,7 +361,34 @@ fn handshake(
         .output
         .snapshot_every(case.run.end_time_s, case.run.dt_s);
     let coupled = case.has_fluid() && case.has_structure();
+    let checkpoints = case.output.checkpoint_every(case.run.dt_s) > 0;
+    let minor_of = |role: Role| minors.iter().find(|m| m.0 == role).map_or(0, |m| m.1);
     for role in &roles {
+        let minor = minor_of(*role);
+        if (checkpoints || options.resume.is_some()) && minor < 3 {
+            return Err(Stop {
+                who: fleet.label(*role),
+                reason: format!(
+                    "speaks protocol minor {minor}, which has no checkpoints (3 or later is \
+                     needed to {})",
+                    if options.resume.is_some() {
+                        "resume a run"
+                    } else {
+                        "checkpoint"
+                    }
+                ),
+                interrupted: false,
+            });
+        }
+        if let Some(r) = &options.resume {
+            fleet.send(
+                *role,
+                &Down::Resume(ResumeFrom {
+                    step: r.state.step,
+                    folder: r.folder.display().to_string(),
+                }),
+            )?;
+        }
         let welcome = Down::Welcome(Welcome {
             run_id: run_id.to_string(),
             case_toml: loaded.merged_toml.clone(),
@@ -376,6 +417,24 @@ fn handshake(
         }
     }
     for role in &roles {
+        if minor_of(*role) >= 3 {
+            // Protocol minor 3: whether it can checkpoint, right before its ready message.
+            let can = fleet.wait("its checkpoint support", &[*role], timeout, |f| {
+                Ok(f.take(*role, |m| match m {
+                    Up::Checkpointing(c) => Some(c.supported),
+                    _ => None,
+                }))
+            })?;
+            if (checkpoints || options.resume.is_some()) && !can {
+                return Err(Stop {
+                    who: fleet.label(*role),
+                    reason: "cannot checkpoint, so checkpoints (output.checkpoint_every_s) and \
+                             resuming are refused with it"
+                        .into(),
+                    interrupted: false,
+                });
+            }
+        }
         let ready = fleet.wait("its ready message", &[*role], timeout, |f| {
             Ok(f.take(*role, |m| match m {
                 Up::Ready(r) => Some(r.clone()),
@@ -404,6 +463,15 @@ fn handshake(
         }
         names.extend(ready.probe_names);
         initial.extend(ready.initial_probes);
+    }
+    if let Some(r) = &options.resume
+        && names != r.state.probe_names
+    {
+        return Err(Stop::coordinator(format!(
+            "the participants report the probes [{}], the checkpoint has [{}]",
+            names.join(", "),
+            r.state.probe_names.join(", ")
+        )));
     }
     let mut seen = std::collections::HashSet::new();
     if let Some(dup) = names

@@ -81,7 +81,8 @@ pub(super) fn step_all(
     drag_source: &mut String,
 ) -> Result<(), Stop> {
     let mut s = Scheme::open(loaded, options, run, fleet, ledger, started, drag_source)?;
-    for n in 0..s.n_steps {
+    let first = options.resume.as_ref().map_or(0, |r| r.state.step);
+    for n in first..s.n_steps {
         let kind = if protocol::control::snapshot_due(n + 1, s.snapshot_every, s.n_steps) {
             WindowKind::Snapshot
         } else {
@@ -103,6 +104,10 @@ pub(super) fn step_all(
         let output_s = s.write_outputs(fleet, ledger, &w, &reports.probes)?; // 8
         s.close_window(ledger, &w, &reports, output_s);
         fleet.pace.end();
+        if s.checkpoint_every > 0 && (n + 1).is_multiple_of(s.checkpoint_every) && n + 1 < s.n_steps
+        {
+            s.checkpoint(loaded, options, fleet, ledger, n + 1)?;
+        }
     }
     s.finish(loaded, ledger)
 }
@@ -131,6 +136,11 @@ struct Scheme<'a> {
     faults: Vec<(protocol::fault::FaultKind, u64)>,
     /// A snapshot every this many windows (0 = never).
     snapshot_every: u64,
+    /// A checkpoint every this many windows (0 = never).
+    checkpoint_every: u64,
+    /// Wall clock of this part of the run, and the wall time of the parts before it (a
+    /// resumed run), s.
+    wall: (Instant, f64),
 }
 
 /// One window: its index, clock and header.
@@ -184,8 +194,20 @@ impl<'a> Scheme<'a> {
         }
         *drag_source = model.drag_coefficient_source().to_string();
         let member_names: Vec<String> = case.members.iter().map(|m| m.name.clone()).collect();
-        let mut out = Outputs::create(&options.out_dir, member_names, started.probe_names)
-            .map_err(Stop::coordinator)?;
+        let resume = options.resume.as_ref().map(|r| &r.state);
+        let mut out = match resume {
+            None => Outputs::create(&options.out_dir, member_names, started.probe_names),
+            Some(r) => {
+                model.restore(&r.coupling);
+                Outputs::resume(
+                    &options.out_dir,
+                    member_names,
+                    started.probe_names,
+                    &r.outputs,
+                )
+            }
+        }
+        .map_err(Stop::coordinator)?;
         for r in &case.output.references {
             // checked before the run started (`prepare`)
             if let Ok(points) = crate::output::reference::load(&loaded.dir, r) {
@@ -197,13 +219,16 @@ impl<'a> Scheme<'a> {
                 );
             }
         }
-        out.probe_row(0.0, &started.initial_probes)
-            .and_then(|()| out.flush())
-            .map_err(Stop::coordinator)?;
         let mut buffers = Buffers::default();
         let images = Images::of(loaded);
         let every = started.snapshot_every;
-        if protocol::control::snapshot_due(0, every, n_steps) {
+        // A resumed run has the first row and snapshot from the run it resumes.
+        if resume.is_none() {
+            out.probe_row(0.0, &started.initial_probes)
+                .and_then(|()| out.flush())
+                .map_err(Stop::coordinator)?;
+        }
+        if resume.is_none() && protocol::control::snapshot_due(0, every, n_steps) {
             let t = Instant::now();
             snapshots(fleet, run, 0, &mut out, &mut buffers, timeout)?;
             images
@@ -228,11 +253,47 @@ impl<'a> Scheme<'a> {
             images,
             progress,
             totals,
-            epoch: 0,
-            max_subs: 0,
+            epoch: resume.map_or(0, |r| r.epoch),
+            max_subs: resume.map_or(0, |r| r.max_subs as usize),
             faults,
             snapshot_every: every,
+            checkpoint_every: case.output.checkpoint_every(dt),
+            wall: (Instant::now(), resume.map_or(0.0, |r| r.wall_s)),
         })
+    }
+
+    /// Between windows `step − 1` and `step`: the checkpoint after `step` windows
+    /// (`super::checkpoint`); its cost goes to `timings_s.checkpoint` and the size of the last
+    /// one to `counts.checkpoint_bytes`.
+    fn checkpoint(
+        &mut self,
+        loaded: &LoadedCase,
+        options: &RunOptions,
+        fleet: &mut Fleet,
+        ledger: &mut Ledger,
+        step: u64,
+    ) -> Result<(), Stop> {
+        let t = Instant::now();
+        let outputs = self.out.cursor().map_err(Stop::coordinator)?;
+        let probe_names = self.out.probe_names().to_vec();
+        let state = super::CoordinatorState {
+            case_path: loaded.path.display().to_string(),
+            merged_toml: loaded.merged_toml.clone(),
+            overrides: loaded.overrides.clone(),
+            step,
+            probe_names,
+            ledger: super::checkpoint::LedgerState::of(ledger),
+            coupling: self.model.state(),
+            epoch: self.epoch,
+            max_subs: self.max_subs as u64,
+            outputs,
+            wall_s: self.wall.1 + self.wall.0.elapsed().as_secs_f64(),
+        };
+        let keep = loaded.case.output.checkpoint_keep;
+        let bytes = super::checkpoint::take(fleet, &options.out_dir, &state, keep, self.timeout)?;
+        ledger.timings.checkpoint += t.elapsed().as_secs_f64();
+        let _ = ledger.counts.insert("checkpoint_bytes".into(), bytes);
+        Ok(())
     }
 
     /// Start of window n: its clock and the header of what the coordinator sends in it.

@@ -173,6 +173,24 @@ fn run_and_physics(case: &Case, p: &mut Problems) {
             format!("must be zero (no VTU) or positive, got {iv}"),
         );
     }
+    if let Some(t) = case.output.checkpoint_every_s
+        && !(t == 0.0 || (t.is_finite() && t >= r.dt_s))
+    {
+        p.add(
+            "output.checkpoint_every_s",
+            format!(
+                "must be zero (no checkpoints) or at least one window (run.dt_s = {} s), got {t}",
+                r.dt_s
+            ),
+        );
+    }
+    let keep = case.output.checkpoint_keep;
+    if !(1..=1000).contains(&keep) {
+        p.add(
+            "output.checkpoint_keep",
+            format!("must be from 1 to 1000 checkpoints, got {keep}"),
+        );
+    }
     if r.dt_s > 0.0 && r.end_time_s > 0.0 {
         let every = case.output.snapshot_every(r.end_time_s, r.dt_s);
         for (i, t) in case.output.images_at_s.iter().enumerate() {

@@ -50,6 +50,10 @@ pub fn fluid_solver() -> String {
 pub fn structure_solver() -> String {
     "structure-proc".into()
 }
+/// Complete checkpoints kept: 2 (the newest and one to fall back on).
+pub fn checkpoint_keep() -> u64 {
+    2
+}
 /// `true`.
 pub fn yes() -> bool {
     true

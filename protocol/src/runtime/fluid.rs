@@ -42,7 +42,7 @@ fn serve<S: FluidSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
     let (session, mut solver) = Session::<FluidLink>::join::<S>(run)?;
     let conn = &session.conn;
     let mut out = Publisher::new(&session, &solver);
-    out.snapshot_if_due(|r| solver.snapshot(r), None)?;
+    out.initial_snapshot(|r| solver.snapshot(r))?;
     conn.send_up(&Up::ReactionSpreading(ReactionSpreading {
         kernel: solver.reaction_kernel(),
     }))?;
@@ -72,6 +72,7 @@ fn serve<S: FluidSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
                 note_shutdown(S::NAME, &reason);
                 return Ok(());
             }
+            Incoming::Checkpoint(request) => out.checkpoint(&solver, &request)?,
             Incoming::Data(Work::Points(h)) => {
                 let step = out.step;
                 conn.check_header("fluid/points", &h, step)?;

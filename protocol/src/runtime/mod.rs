@@ -127,6 +127,8 @@ pub enum ErrorKind {
     Numerical,
     /// A message did not fit the protocol.
     Protocol,
+    /// Reading or writing a file failed (a checkpoint).
+    Io,
 }
 
 impl ErrorKind {
@@ -135,6 +137,7 @@ impl ErrorKind {
             ErrorKind::Config => "config",
             ErrorKind::Numerical => "numerical",
             ErrorKind::Protocol => "protocol",
+            ErrorKind::Io => "io",
         }
     }
 }
@@ -161,6 +164,14 @@ impl SolverError {
     pub fn numerical(message: impl Into<String>) -> Self {
         SolverError {
             kind: ErrorKind::Numerical,
+            message: message.into(),
+        }
+    }
+
+    /// A file could not be read or written.
+    pub fn io(message: impl Into<String>) -> Self {
+        SolverError {
+            kind: ErrorKind::Io,
             message: message.into(),
         }
     }

@@ -11,7 +11,11 @@ use super::heartbeat::Heartbeat;
 use super::{CheckError, Participant, Setup, SolverError, StepReport, Window, read_case_for_check};
 use crate::case::Case;
 use crate::channel::{Ipc, Outbox, Record, Side};
-use crate::control::{Done, Down, Failure, Hello, Ready, Role, Up, Welcome};
+use crate::checkpoint;
+use crate::control::{
+    CheckpointRequest, Checkpointed, Checkpointing, Done, Down, Failure, Hello, Ready, ResumeFrom,
+    Role, Up, Welcome,
+};
 use crate::fault::FaultKind;
 use crate::link::{FluidLink, ParticipantCommon, StructureLink, participant_node};
 use crate::naming::RunId;
@@ -171,6 +175,7 @@ impl Endpoint for StructureLink {
 pub(crate) enum Incoming<T> {
     Data(T),
     Shutdown(String),
+    Checkpoint(CheckpointRequest),
 }
 
 /// An open connection to the coordinator (before and after the welcome).
@@ -290,8 +295,12 @@ impl<L: Endpoint> Connection<L> {
         self.wait(what, |s| {
             match s.link.common().down.receive()? {
                 Some(Down::Shutdown { reason }) => return Ok(Some(Incoming::Shutdown(reason))),
+                Some(Down::Checkpoint(r)) => return Ok(Some(Incoming::Checkpoint(r))),
                 Some(Down::Welcome(_)) => {
                     return Err(ProtocolError::Mismatch("a second welcome".into()));
+                }
+                Some(Down::Resume(_)) => {
+                    return Err(ProtocolError::Mismatch("a resume after the welcome".into()));
                 }
                 None => {}
             }
@@ -327,6 +336,8 @@ pub(crate) struct Session<L: Endpoint> {
     pub conn: Connection<L>,
     pub setup: Setup,
     pub welcome: Welcome,
+    /// The checkpoint a resumed run starts from.
+    pub resume: Option<ResumeFrom>,
 }
 
 impl<L: Endpoint> Session<L> {
@@ -340,10 +351,20 @@ impl<L: Endpoint> Session<L> {
             version: version.to_string(),
             pid: std::process::id(),
         }))?;
-        let welcome = match conn.wait("the welcome", |c| c.link.common().down.receive())? {
-            Down::Welcome(w) => w,
-            Down::Shutdown { reason } => {
-                return Err(Exit::new(0, format!("shut down before start: {reason}")));
+        // A resumed run's coordinator says where from, right before the welcome.
+        let mut resume = None;
+        let welcome = loop {
+            match conn.wait("the welcome", |c| c.link.common().down.receive())? {
+                Down::Welcome(w) => break w,
+                Down::Resume(r) if resume.is_none() => resume = Some(r),
+                Down::Shutdown { reason } => {
+                    return Err(Exit::new(0, format!("shut down before start: {reason}")));
+                }
+                other => {
+                    return Err(conn.protocol_exit(ProtocolError::Mismatch(format!(
+                        "expected the welcome, got {other:?}"
+                    ))));
+                }
             }
         };
         conn.idle_timeout_s = welcome.idle_timeout_s;
@@ -360,19 +381,42 @@ impl<L: Endpoint> Session<L> {
             dt_s: welcome.dt_s,
             n_steps: welcome.n_steps,
             coupled: welcome.coupled,
-            resume_step: 0,
+            resume_step: resume.as_ref().map_or(0, |r| r.step),
         };
         Ok(Session {
             conn,
             setup,
             welcome,
+            resume,
         })
     }
 
-    /// Joins the run as solver `S` and builds its initial state.
+    /// Joins the run as solver `S` and builds its initial state: at t = 0, or from the
+    /// checkpoint the coordinator named (its file checked: frame, checksums, role, window,
+    /// case; errors name the file).
     pub fn join<S: Participant>(run: RunId) -> Result<(Session<L>, S), Exit> {
         let session = Session::<L>::connect(run, S::NAME, S::VERSION)?;
-        let solver = S::start(&session.setup).map_err(|e| session.conn.fail(None, &e))?;
+        let solver = match &session.resume {
+            None => S::start(&session.setup),
+            Some(from) => {
+                let path = checkpoint::file_in(std::path::Path::new(&from.folder), L::ROLE.name());
+                checkpoint::read_file(
+                    &path,
+                    checkpoint::Expect {
+                        what: L::ROLE.name(),
+                        step: Some(from.step),
+                        case_digest: Some(checkpoint::case_digest(&session.welcome.case_toml)),
+                    },
+                )
+                .map_err(SolverError::config)
+                .and_then(|(_, state)| {
+                    S::restore(&session.setup, &state).map_err(|e| {
+                        SolverError::config(format!("{}: {}", path.display(), e.message))
+                    })
+                })
+            }
+        }
+        .map_err(|e| session.conn.fail(None, &e))?;
         Ok((session, solver))
     }
 
@@ -415,7 +459,7 @@ impl<'s, L: Endpoint> Publisher<'s, L> {
         Publisher {
             session,
             faults: crate::fault::requested(),
-            step: 0,
+            step: session.setup.resume_step,
             epoch: 0,
             probes,
             records: Vec::new(),
@@ -467,8 +511,22 @@ impl<'s, L: Endpoint> Publisher<'s, L> {
         Ok(())
     }
 
-    /// `Ready`, with the probes at t = 0.
-    pub fn ready(&self, solver: &impl Participant) -> Result<(), Exit> {
+    /// The snapshot at the start of the run (none for a resumed run: its coordinator has it).
+    pub fn initial_snapshot(&mut self, fill: impl FnOnce(&mut Vec<L::Record>)) -> Result<(), Exit> {
+        if self.session.resume.is_some() {
+            return Ok(());
+        }
+        self.snapshot_if_due(fill, None)
+    }
+
+    /// Whether the solver can checkpoint (protocol minor 3), then `Ready` with the probes at the
+    /// start (t = 0, or the checkpoint's time).
+    pub fn ready<S: Participant>(&self, solver: &S) -> Result<(), Exit> {
+        self.session
+            .conn
+            .send_up(&Up::Checkpointing(Checkpointing {
+                supported: S::CHECKPOINTS,
+            }))?;
         self.session.conn.send_up(&Up::Ready(Ready {
             probe_names: solver.probe_names(),
             initial_probes: self.probes.clone(),
@@ -515,6 +573,40 @@ impl<'s, L: Endpoint> Publisher<'s, L> {
         solver.probes(&mut self.probes);
         self.send(&self.session.conn.link.common().probes, &self.probes, at)?;
         self.snapshot_if_due(fill, at)
+    }
+
+    /// Writes the solver's checkpoint file the coordinator asked for and says so.
+    pub fn checkpoint<S: Participant>(
+        &self,
+        solver: &S,
+        request: &CheckpointRequest,
+    ) -> Result<(), Exit> {
+        let conn = &self.session.conn;
+        if request.step != self.step {
+            return Err(conn.protocol_exit(ProtocolError::Mismatch(format!(
+                "a checkpoint after {} windows was asked for after {}",
+                request.step, self.step
+            ))));
+        }
+        let started = Instant::now();
+        let mut state = Vec::new();
+        solver
+            .save(&mut state)
+            .map_err(|e| conn.fail(Some(self.step), &e))?;
+        let header = checkpoint::FileHeader {
+            what: L::ROLE.name().to_string(),
+            writer: format!("{} {}", S::NAME, S::VERSION),
+            step: self.step,
+            case_digest: checkpoint::case_digest(&self.session.welcome.case_toml),
+        };
+        let path = checkpoint::file_in(std::path::Path::new(&request.folder), L::ROLE.name());
+        let bytes = checkpoint::write_file(&path, &header, &state)
+            .map_err(|e| conn.fail(Some(self.step), &SolverError::io(e)))?;
+        conn.send_up(&Up::Checkpointed(Checkpointed {
+            step: self.step,
+            bytes,
+            write_s: started.elapsed().as_secs_f64(),
+        }))
     }
 
     /// `Done` for the window `advanced` (`sample_s`: the time spent sampling in it).

@@ -34,7 +34,7 @@ fn serve<S: StructureSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
     let mut segments = Vec::new();
     out.epoch = solver.segments(&mut segments);
     out.send(&conn.link.segments, &segments, None)?;
-    out.snapshot_if_due(|r| solver.snapshot(r), None)?;
+    out.initial_snapshot(|r| solver.snapshot(r))?;
     out.ready(&solver)?;
 
     let mut loads = Vec::new();
@@ -44,6 +44,10 @@ fn serve<S: StructureSolver>(run: crate::naming::RunId) -> Result<(), Exit> {
             Incoming::Shutdown(reason) => {
                 note_shutdown(S::NAME, &reason);
                 return Ok(());
+            }
+            Incoming::Checkpoint(request) => {
+                out.checkpoint(&solver, &request)?;
+                continue;
             }
             Incoming::Data(h) => h,
         };
