@@ -40,7 +40,7 @@ enum Command {
         /// Write a checkpoint every T seconds of simulated time (sets
         /// output.checkpoint_every_s; `coordinator resume` goes on from the newest).
         #[arg(long, value_name = "T")]
-        checkpoint_every_s: Option<f64>,
+        checkpoint_every_s: Option<String>,
         /// No progress output.
         #[arg(long)]
         quiet: bool,
@@ -150,6 +150,7 @@ fn main() -> ExitCode {
             quiet,
         } => {
             let mut overrides = overrides;
+            // As text: the case's own validation judges it, naming the key.
             if let Some(t) = checkpoint_every_s {
                 overrides.push(format!("output.checkpoint_every_s={t}"));
             }

@@ -165,3 +165,30 @@ fn a_run_whose_fluid_was_killed_resumes_to_the_same_outputs() {
     assert_eq!(code, Some(0), "{err}");
     assert_same_outputs(out.path(), &forces, &probes);
 }
+
+/// A participant that cannot checkpoint (the reference participants) makes a run with
+/// checkpoints stop before its first window, naming it; `resume` of a folder without
+/// checkpoints is refused with exit 2.
+#[test]
+fn checkpoints_are_refused_up_front_by_a_solver_that_cannot_take_them() {
+    let out = Scratch::new("ckpt-refused");
+    let o = coordinator()
+        .arg("run")
+        .arg(case("uniform_flow_fixed_member"))
+        .arg("--out")
+        .arg(out.path())
+        .arg("--quiet")
+        .args(["--checkpoint-every-s", "0.002"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("participant prescribed-flow") && err.contains("cannot checkpoint"),
+        "{err}"
+    );
+    assert_eq!(integration_tests::summary(out.path())["steps"], 0);
+    let (code, err) = resume(out.path(), &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("no complete checkpoint"), "{err}");
+}
