@@ -73,6 +73,12 @@ pub enum FluidError {
         /// Length received.
         got: usize,
     },
+    /// A checkpoint's fluid state does not decode or does not fit the case
+    /// ([`crate::Fluid::restore`]).
+    Checkpoint {
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 impl fmt::Display for FluidError {
@@ -135,6 +141,7 @@ impl fmt::Display for FluidError {
                 f,
                 "fluid call: `{what}` has length {got}, expected {expected}"
             ),
+            FluidError::Checkpoint { reason } => write!(f, "fluid checkpoint: {reason}"),
         }
     }
 }

@@ -77,20 +77,20 @@ pub struct Fluid {
     pub(crate) grid: Grid,
     pub(crate) walls: Walls,
     pub(crate) cells: CellList,
-    nb: NeighbourLists,
-    verlet: VerletState,
+    pub(crate) nb: NeighbourLists,
+    pub(crate) verlet: VerletState,
     pub(crate) parts: Particles,
     ws: Workspace,
-    body_names: Vec<String>,
-    body_forces: Vec<BodyForce>,
+    pub(crate) body_names: Vec<String>,
+    pub(crate) body_forces: Vec<BodyForce>,
     /// The face quadratures of the walled bodies (`boundary = "walls"`).
     quadratures: Vec<FaceQuadrature>,
-    time: f64,
-    step: u64,
+    pub(crate) time: f64,
+    pub(crate) step: u64,
     pub(crate) tank_min: [f64; 3],
     pub(crate) tank_max: [f64; 3],
     tank_closed: [bool; 6],
-    initial_volume: f64,
+    pub(crate) initial_volume: f64,
     pub(crate) probe_work: std::sync::Mutex<ProbeWork>,
     pub(crate) sample_bounds: crate::sampling::SampleBounds,
 }
@@ -214,7 +214,7 @@ impl Fluid {
             .count()
     }
 
-    fn update_near_planes(&mut self) {
+    pub(crate) fn update_near_planes(&mut self) {
         let walls = &self.walls;
         let cells = &self.cells;
         let x = &self.parts.x;
@@ -612,7 +612,7 @@ impl Fluid {
 
     /// Builds the neighbour lists on the current cells; `search`: search the cells afresh
     /// rather than reuse the Verlet candidate lists.
-    fn search_neighbours(&mut self, search: bool) {
+    pub(crate) fn search_neighbours(&mut self, search: bool) {
         self.nb.build(
             &self.grid,
             &self.cells,
@@ -709,17 +709,27 @@ impl Fluid {
     /// compression), m³. Initially N d³.
     pub fn volume_m3(&self) -> f64 {
         let p = &self.parts;
-        (0..p.len())
-            .into_par_iter()
-            .filter(|&i| p.kind[i] == ParticleKind::Fluid)
-            .map(|i| {
-                if p.free_surface[i] || self.step == 0 {
-                    self.volume
-                } else {
-                    self.mass / p.rho_hat[i]
-                }
+        // In fixed chunks added in order, so that the sum does not depend on rayon's split
+        // (`body_force::SUM_CHUNK`).
+        let chunks: Vec<f64> = p
+            .kind
+            .par_chunks(body_force::SUM_CHUNK)
+            .enumerate()
+            .map(|(c, kinds)| {
+                let i0 = c * body_force::SUM_CHUNK;
+                (i0..i0 + kinds.len())
+                    .filter(|&i| p.kind[i] == ParticleKind::Fluid)
+                    .map(|i| {
+                        if p.free_surface[i] || self.step == 0 {
+                            self.volume
+                        } else {
+                            self.mass / p.rho_hat[i]
+                        }
+                    })
+                    .sum()
             })
-            .sum()
+            .collect();
+        chunks.iter().sum()
     }
 
     /// Initial volume N_fluid d³, m³.
@@ -743,3 +753,7 @@ mod wall_tests;
 #[cfg(test)]
 #[path = "tests/simd.rs"]
 mod simd_tests;
+
+#[cfg(test)]
+#[path = "tests/checkpoint.rs"]
+mod checkpoint_tests;

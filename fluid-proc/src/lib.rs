@@ -27,6 +27,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod body_force;
+mod checkpoint;
 mod error;
 mod fluid;
 mod free_surface;

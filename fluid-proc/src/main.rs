@@ -93,7 +93,9 @@ fn setup_of(case: &Case) -> Result<FluidSetup, CheckError> {
 /// A library error as a solver error of the right class.
 fn solver_error(e: FluidError) -> SolverError {
     match e {
-        FluidError::InvalidSetup { .. } => SolverError::config(e.to_string()),
+        FluidError::InvalidSetup { .. } | FluidError::Checkpoint { .. } => {
+            SolverError::config(e.to_string())
+        }
         _ => SolverError::numerical(e.to_string()),
     }
 }
@@ -119,24 +121,16 @@ fn probes_of(case: &Case) -> (Vec<String>, Vec<Probe>) {
     (names, probes)
 }
 
-impl Participant for IsphParticipant {
-    const NAME: &'static str = "fluid-proc (ISPH)";
-    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-
-    fn check(case: &Case, _case_dir: &Path) -> Vec<CheckError> {
-        match setup_of(case).and_then(|s| {
-            s.check()
-                .map_err(|e| CheckError::new("fluid", e.to_string()))
-        }) {
-            Ok(()) => Vec::new(),
-            Err(e) => vec![e],
-        }
-    }
-
-    fn start(setup: &Setup) -> Result<Self, SolverError> {
+impl IsphParticipant {
+    /// The participant of the case of `setup`, its fluid built by `build` from the library's
+    /// setup ([`Fluid::new`] for a new run, [`Fluid::restore`] for a resumed one).
+    fn with_fluid(
+        setup: &Setup,
+        build: impl FnOnce(FluidSetup) -> Result<Fluid, FluidError>,
+    ) -> Result<Self, SolverError> {
         let lib_setup = setup_of(&setup.case)
             .map_err(|e| SolverError::config(format!("key `{}`: {}", e.key, e.reason)))?;
-        let fluid = Fluid::new(lib_setup).map_err(solver_error)?;
+        let fluid = build(lib_setup).map_err(solver_error)?;
         let (mut probe_names, probes) = probes_of(&setup.case);
         for body in fluid.resolved_body_forces() {
             probe_names.extend(body.channels().into_iter().map(|(name, _)| name));
@@ -152,6 +146,46 @@ impl Participant for IsphParticipant {
             forces: Vec::new(),
             faults: protocol::fault::requested(),
         })
+    }
+}
+
+impl Participant for IsphParticipant {
+    const NAME: &'static str = "fluid-proc (ISPH)";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+    const CHECKPOINTS: bool = true;
+
+    fn check(case: &Case, _case_dir: &Path) -> Vec<CheckError> {
+        match setup_of(case).and_then(|s| {
+            s.check()
+                .map_err(|e| CheckError::new("fluid", e.to_string()))
+        }) {
+            Ok(()) => Vec::new(),
+            Err(e) => vec![e],
+        }
+    }
+
+    fn start(setup: &Setup) -> Result<Self, SolverError> {
+        IsphParticipant::with_fluid(setup, Fluid::new)
+    }
+
+    /// The fluid's state ([`Fluid::save_state`]); the participant's own buffers are scratch of
+    /// one window and the fault list is read again from the environment on restore.
+    fn save(&self, out: &mut Vec<u8>) -> Result<(), SolverError> {
+        self.fluid.save_state(out).map_err(solver_error)
+    }
+
+    fn restore(setup: &Setup, state: &[u8]) -> Result<Self, SolverError> {
+        let solver = IsphParticipant::with_fluid(setup, |s| Fluid::restore(s, state))?;
+        // One fluid step per window.
+        let steps = solver.fluid.step_count();
+        if steps != setup.resume_step {
+            return Err(SolverError::config(format!(
+                "fluid checkpoint: its state is after {steps} steps, the run resumes after {} \
+                 windows",
+                setup.resume_step
+            )));
+        }
+        Ok(solver)
     }
 
     fn probe_names(&self) -> Vec<String> {

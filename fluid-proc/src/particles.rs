@@ -1,9 +1,11 @@
 //! Particle storage (structure of arrays) and its read-only view.
 
+use serde::{Deserialize, Serialize};
+
 use crate::walls::NearPlanes;
 
 /// What a particle is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ParticleKind {
     /// Water.
     Fluid,

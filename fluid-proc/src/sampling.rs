@@ -43,6 +43,16 @@ impl SampleBounds {
     pub(crate) fn take_skipped(&self) -> usize {
         self.skipped.swap(0, Ordering::Relaxed)
     }
+
+    /// Points skipped since the last step's statistics (a checkpoint saves them).
+    pub(crate) fn pending_skipped(&self) -> usize {
+        self.skipped.load(Ordering::Relaxed)
+    }
+
+    /// Sets the count of [`SampleBounds::pending_skipped`] (on restore).
+    pub(crate) fn set_pending_skipped(&self, n: usize) {
+        self.skipped.store(n, Ordering::Relaxed);
+    }
 }
 
 impl Fluid {

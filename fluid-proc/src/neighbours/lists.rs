@@ -177,6 +177,12 @@ impl NeighbourLists {
         self.row_ptr[i] as usize..self.row_ptr[i + 1] as usize
     }
 
+    /// The Verlet candidates (CSR: row pointers, columns), for the checkpoint tests.
+    #[cfg(test)]
+    pub fn candidates(&self) -> (&[u32], &[u32]) {
+        (&self.cand_ptr, &self.cand_col)
+    }
+
     /// Range of row i in `img`.
     #[inline(always)]
     pub fn img_row(&self, i: usize) -> std::ops::Range<usize> {

@@ -24,11 +24,30 @@ pub(crate) struct CellList {
 impl CellList {
     /// Sorts the particles by cell (reordering every array) and rebuilds `cell_start`.
     pub fn rebuild(&mut self, grid: &Grid, parts: &mut Particles) {
-        let n = parts.len();
+        if !self.sort_order(grid, &parts.x) {
+            parts.permute(&self.perm, &mut self.scratch);
+        }
+        self.fill_cell_ids(grid);
+    }
+
+    /// Rebuilds `cell_start` and the cell ids for particles that are already in the cell order
+    /// of positions `x` (those of their last sort, `crate::checkpoint`): the stable counting
+    /// sort of [`CellList::rebuild`] is then the identity and this is its result. Returns false,
+    /// leaving the cells invalid, if the particles are not in that order.
+    pub fn rebuild_sorted(&mut self, grid: &Grid, x: &[[f64; 3]]) -> bool {
+        let sorted = self.sort_order(grid, x);
+        self.fill_cell_ids(grid);
+        sorted
+    }
+
+    /// The counting sort by the cells of `x`: `cell_of`, `cell_start` and `perm` (new index k
+    /// holds old particle `perm[k]`). Returns whether `perm` is the identity.
+    fn sort_order(&mut self, grid: &Grid, x: &[[f64; 3]]) -> bool {
+        let n = x.len();
         self.cell_of.resize(n, 0);
         self.cell_of
             .par_iter_mut()
-            .zip(parts.x.par_iter())
+            .zip(x.par_iter())
             .for_each(|(c, x)| *c = grid.cell_of(*x) as u32);
         let nc = grid.n_cells();
         self.cell_start.clear();
@@ -48,12 +67,12 @@ impl CellList {
             self.perm[*k as usize] = i as u32;
             *k += 1;
         }
-        let identity = self.perm.iter().enumerate().all(|(k, &p)| k as u32 == p);
-        if !identity {
-            parts.permute(&self.perm, &mut self.scratch);
-        }
-        // Cell ids in the new order.
-        for c in 0..nc {
+        self.perm.iter().enumerate().all(|(k, &p)| k as u32 == p)
+    }
+
+    /// Cell ids in the new order (after [`CellList::sort_order`]).
+    fn fill_cell_ids(&mut self, grid: &Grid) {
+        for c in 0..grid.n_cells() {
             let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
             self.cell_of[a..b].fill(c as u32);
         }

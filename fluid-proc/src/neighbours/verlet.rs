@@ -60,6 +60,27 @@ impl VerletState {
         self.search_next = true;
     }
 
+    /// The state as saved by a checkpoint (`crate::checkpoint`): the positions of the last
+    /// sort (empty without a skin) and whether the next build must search.
+    pub fn saved(&self) -> (&[[f64; 3]], bool) {
+        (&self.x_ref, self.search_next)
+    }
+
+    /// The state of a checkpoint ([`VerletState::saved`] and the search count).
+    pub fn restored(
+        skin: f64,
+        x_ref: Vec<[f64; 3]>,
+        search_next: bool,
+        searches: u64,
+    ) -> VerletState {
+        VerletState {
+            skin,
+            x_ref,
+            search_next,
+            searches,
+        }
+    }
+
     /// Called by a build: returns whether it may reuse the pairs (and records a search
     /// otherwise).
     pub fn take_reuse(&mut self) -> bool {
