@@ -26,6 +26,7 @@ use crate::model::{Model, State};
 use crate::params::ContactParams;
 use crate::setup::ContactWall;
 use nalgebra::{Matrix3, SMatrix, Vector3};
+use serde::{Deserialize, Serialize};
 use std::collections::{BTreeSet, HashSet};
 
 /// (element, element) or (element, wall) index pair.
@@ -44,7 +45,7 @@ struct Sphere {
 }
 
 /// An active contact of this step.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ActiveContact {
     /// Element of the first sphere and its nodal weights (N1, N2).
     pub a: (usize, [f64; 2]),
@@ -143,6 +144,35 @@ pub struct ContactSystem {
     /// Contacts of the current state.
     pub contacts: Vec<ActiveContact>,
     max_radius: f64,
+}
+
+/// What of a [`ContactSystem`] the next step reads, for checkpoints ([`crate::checkpoint`]).
+///
+/// Saved: the active contacts of the current state (the next step's forces, K_eff entries and
+/// dashpots come from them, and they are not recomputed from the state: after a quasi-static solve
+/// they are those of the state before it), the exemptions (they end once a pair has separated, so
+/// they are history), and the Verlet neighbour list with the sphere centres it was built at (when
+/// it is rebuilt depends on them). The hash sets are saved sorted, so the payload is the same from
+/// run to run.
+///
+/// Not saved, rebuilt before every read: the spheres (placed from the model and the state at every
+/// detection and split), `max_radius` (set with them; fixed by the sections), and the scratch lists
+/// `keys`, `found`, `seen_pairs`, `seen_walls` (cleared before use). The walls and parameters come
+/// from the setup.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactState {
+    /// [`ContactSystem::contacts`].
+    pub contacts: Vec<ActiveContact>,
+    /// Exempt element pairs, sorted.
+    pub exempt_pairs: Vec<(usize, usize)>,
+    /// Exempt (element, wall) pairs, sorted.
+    pub exempt_walls: Vec<(usize, usize)>,
+    /// The Verlet neighbour list (sphere index pairs).
+    pub neighbours: Vec<(u32, u32)>,
+    /// Sphere centres when the list was built.
+    pub list_centers: Vec<Vector3<f64>>,
+    /// Whether the list is valid for the topology.
+    pub list_valid: bool,
 }
 
 /// Verlet skin of the neighbour list, in sphere radii: the list is rebuilt when a sphere has moved half of
@@ -393,6 +423,72 @@ impl ContactSystem {
                 self.exempt_pairs.insert((a, b));
             }
         }
+    }
+
+    /// The state the next detection and step read ([`ContactState`]).
+    pub fn save_state(&self) -> ContactState {
+        let sorted = |set: &HashSet<(usize, usize)>| {
+            let mut v: Vec<(usize, usize)> = set.iter().copied().collect();
+            v.sort_unstable();
+            v
+        };
+        ContactState {
+            contacts: self.contacts.clone(),
+            exempt_pairs: sorted(&self.exempt_pairs),
+            exempt_walls: sorted(&self.exempt_walls),
+            neighbours: self.neighbours.clone(),
+            list_centers: self.list_centers.clone(),
+            list_valid: self.list_valid,
+        }
+    }
+
+    /// Replaces the state by a saved one, after checking that its indices fit `model` (whose
+    /// spheres this system has placed) and the walls; on error the system is unchanged.
+    pub fn restore_state(&mut self, model: &Model, saved: ContactState) -> Result<(), String> {
+        let (ne, nw, ns) = (model.elements.len(), self.walls.len(), self.spheres.len());
+        for (k, c) in saved.contacts.iter().enumerate() {
+            let b = c.b.map(|(e, _)| e);
+            if c.a.0 >= ne || b.is_some_and(|e| e >= ne) {
+                return Err(format!(
+                    "active contact {k} names element {} / {b:?} of {ne} elements",
+                    c.a.0
+                ));
+            }
+        }
+        if let Some(&(a, b)) = saved
+            .exempt_pairs
+            .iter()
+            .find(|&&(a, b)| a >= ne || b >= ne)
+        {
+            return Err(format!(
+                "exempt element pair ({a}, {b}) out of {ne} elements"
+            ));
+        }
+        if let Some(&(e, w)) = saved
+            .exempt_walls
+            .iter()
+            .find(|&&(e, w)| e >= ne || w >= nw)
+        {
+            return Err(format!(
+                "exempt element-wall pair ({e}, {w}) out of {ne} elements and {nw} walls"
+            ));
+        }
+        if let Some(&(i, j)) = saved
+            .neighbours
+            .iter()
+            .find(|&&(i, j)| i as usize >= ns || j as usize >= ns)
+        {
+            return Err(format!(
+                "neighbour pair ({i}, {j}) out of {ns} contact spheres"
+            ));
+        }
+        self.contacts = saved.contacts;
+        self.exempt_pairs = saved.exempt_pairs.into_iter().collect();
+        self.exempt_walls = saved.exempt_walls.into_iter().collect();
+        self.neighbours = saved.neighbours;
+        self.list_centers = saved.list_centers;
+        self.list_valid = saved.list_valid;
+        Ok(())
     }
 
     fn coefficients(&self, m_eff: f64, radius: f64, force_scale: f64, v_t: f64) -> (f64, f64, f64) {

@@ -137,6 +137,12 @@ pub enum StructureError {
         /// The limit of the dense analysis.
         limit: usize,
     },
+    /// A checkpoint state cannot be written, or does not fit the setup it is restored into
+    /// (another case, a truncated or corrupt payload); [`crate::checkpoint`].
+    Checkpoint {
+        /// What is wrong.
+        reason: String,
+    },
 }
 
 impl fmt::Display for StructureError {
@@ -245,6 +251,7 @@ impl fmt::Display for StructureError {
                 f,
                 "{analysis}: {dofs} free degrees of freedom exceed the dense-analysis limit {limit}"
             ),
+            StructureError::Checkpoint { reason } => write!(f, "structure checkpoint: {reason}"),
         }
     }
 }

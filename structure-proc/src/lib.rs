@@ -7,7 +7,8 @@
 //! form of eq. (14), fracture by the strain criterion eq. (17) with node splitting, and penalty-sphere
 //! contact. Loads arrive as point forces at (element, xi) and are applied by eqs. (22)–(23).
 //!
-//! The library knows nothing about processes, protocols or case files: [`Structure::new`] takes a
+//! The library knows nothing about processes, protocols or case files (it borrows only the
+//! protocol's codec, to encode its checkpoint state): [`Structure::new`] takes a
 //! [`StructureSetup`], [`Structure::step`] advances one window, [`Structure::segments`] reports the
 //! geometry the coupling needs. Design notes and sources: `shared/design/structure-asigauss.md`;
 //! validation record: `docs/asigauss.md`.
@@ -53,10 +54,12 @@
 //! | [`solve`] | element matrices and global assembly, the sparse Cholesky system, statics and collapse search, modal and buckling analysis |
 //! | [`contact`] | penalty-sphere contact, member–member and member–wall |
 //! | [`loads`] | point loads at (element, xi) by eqs. (22)–(23), prescribed load histories, self-weight |
+//! | [`checkpoint`] | [`Structure::save_state`] and [`Structure::restore`]: the state a restart needs, what is saved and what rebuilt |
 //! | [`views`] | plain-data views for the coupling and the outputs: segments, elements, events, statistics |
 
 #![warn(missing_docs)]
 
+pub mod checkpoint;
 pub mod contact;
 pub mod element;
 pub mod error;

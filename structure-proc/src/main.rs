@@ -207,6 +207,27 @@ fn numerical(e: impl std::fmt::Display) -> SolverError {
     SolverError::numerical(e.to_string())
 }
 
+impl AsiGaussParticipant {
+    /// The participant of `setup`: the structure at t = 0 ([`Participant::start`]), or with the
+    /// state of a checkpoint put back ([`Participant::restore`]).
+    fn build(setup: &Setup, state: Option<&[u8]>) -> Result<Self, SolverError> {
+        let case = &setup.case;
+        let lib_setup = setup_of(case)
+            .map_err(|e| SolverError::config(format!("key `{}`: {}", e.key, e.reason)))?;
+        let structure = match state {
+            None => Structure::new(lib_setup),
+            Some(bytes) => Structure::restore(lib_setup, bytes),
+        }
+        .map_err(|e| SolverError::config(e.to_string()))?;
+        let (probe_names, probes) = probes_of(case);
+        Ok(AsiGaussParticipant {
+            structure,
+            probe_names,
+            probes,
+        })
+    }
+}
+
 impl Participant for AsiGaussParticipant {
     const NAME: &'static str = "structure-proc (ASI-Gauss)";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
@@ -229,17 +250,7 @@ impl Participant for AsiGaussParticipant {
     }
 
     fn start(setup: &Setup) -> Result<Self, SolverError> {
-        let case = &setup.case;
-        let lib_setup = setup_of(case)
-            .map_err(|e| SolverError::config(format!("key `{}`: {}", e.key, e.reason)))?;
-        let structure =
-            Structure::new(lib_setup).map_err(|e| SolverError::config(e.to_string()))?;
-        let (probe_names, probes) = probes_of(case);
-        Ok(AsiGaussParticipant {
-            structure,
-            probe_names,
-            probes,
-        })
+        Self::build(setup, None)
     }
 
     fn probe_names(&self) -> Vec<String> {
@@ -273,6 +284,22 @@ impl Participant for AsiGaussParticipant {
             ("elements".into(), self.structure.element_count() as u64),
             ("nodes".into(), self.structure.node_count() as u64),
         ]
+    }
+
+    const CHECKPOINTS: bool = true;
+
+    /// The library's state ([`Structure::save_state`]); the participant itself holds nothing
+    /// else that changes (the probes are resolved from the case).
+    fn save(&self, out: &mut Vec<u8>) -> Result<(), SolverError> {
+        self.structure
+            .save_state(out)
+            .map_err(|e| SolverError::numerical(e.to_string()))
+    }
+
+    /// As [`Participant::start`], with the structure's state put back from `state`
+    /// ([`Structure::restore`]: a state of another case, or a corrupt one, is refused).
+    fn restore(setup: &Setup, state: &[u8]) -> Result<Self, SolverError> {
+        Self::build(setup, Some(state))
     }
 }
 

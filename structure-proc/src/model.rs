@@ -13,9 +13,11 @@ use crate::error::{StructureError, setup_error};
 use crate::material::plasticity::YieldSurface;
 use crate::setup::{FractureCriticalValues, StructureSetup};
 use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
 
-/// Static data of a node.
-#[derive(Debug, Clone)]
+/// Static data of a node (static but for fracture, which adds nodes and may fix a support node
+/// left without elements; saved in checkpoints, [`crate::checkpoint`]).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct NodeInfo {
     /// Stable id.
     pub id: u64,
@@ -27,8 +29,9 @@ pub struct NodeInfo {
     pub mass: f64,
 }
 
-/// Static data of an element.
-#[derive(Debug, Clone)]
+/// Static data of an element (static but for fracture, which moves one node index to a new node
+/// and sets `fractured`; saved in checkpoints).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ElementInfo {
     /// Stable id.
     pub id: u64,
@@ -64,7 +67,7 @@ pub struct MemberData {
 }
 
 /// Mutable state of a node.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct NodeState {
     /// Current position, m.
     pub pos: Vector3<f64>,
@@ -72,8 +75,8 @@ pub struct NodeState {
     pub triad: Matrix3<f64>,
 }
 
-/// Mutable state of an element.
-#[derive(Debug, Clone, Copy)]
+/// Mutable state of an element (with the plastic state: hinge and integration point).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct ElementState {
     /// Current axes (columns e_x', e_y', e_z').
     pub frame: Matrix3<f64>,
@@ -90,7 +93,7 @@ pub struct ElementState {
 }
 
 /// Mutable state of the whole model.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct State {
     /// Node states, indexed like [`Model::nodes`].
     pub nodes: Vec<NodeState>,

@@ -30,31 +30,34 @@ pub struct Structure {
     pub(crate) prescribed: Vec<PrescribedLoad>,
     pub(crate) model: Model,
     pub(crate) state: State,
-    next: State,
+    /// Scratch copy of the state that the update writes into (overwritten before it is read).
+    pub(crate) next: State,
     /// Velocities, 6 per node (translational m/s, angular rad/s), global axes.
     pub(crate) v: Vec<f64>,
     /// Accelerations, 6 per node.
     pub(crate) a: Vec<f64>,
     pub(crate) time_s: f64,
     pub(crate) step: u64,
-    epoch: u64,
+    pub(crate) epoch: u64,
     pub(crate) system: SparseSystem,
-    pattern_dirty: bool,
-    contact_pairs: BTreeSet<(usize, usize)>,
+    pub(crate) pattern_dirty: bool,
+    /// Node pairs coupled by a contact so far (they stay in the sparsity pattern).
+    pub(crate) contact_pairs: BTreeSet<(usize, usize)>,
     pub(crate) mats: ElementMatrices,
     /// Internal force R_t of the current state.
     pub(crate) r_int: Vec<f64>,
-    f_ext: Vec<f64>,
-    f_prev: Vec<f64>,
-    rhs: Vec<f64>,
-    du: Vec<f64>,
-    work: Vec<f64>,
+    pub(crate) f_ext: Vec<f64>,
+    /// External forces of the previous step (the Newmark weight of the load work).
+    pub(crate) f_prev: Vec<f64>,
+    pub(crate) rhs: Vec<f64>,
+    pub(crate) du: Vec<f64>,
+    pub(crate) work: Vec<f64>,
     pub(crate) rot_inertia: Vec<Matrix3<f64>>,
     pub(crate) scratch: UpdateScratch,
-    events: Vec<StructureEvent>,
+    pub(crate) events: Vec<StructureEvent>,
     pub(crate) contact: Option<ContactSystem>,
     /// Contact forces of the current state (6 per node; empty without contact).
-    f_contact: Vec<f64>,
+    pub(crate) f_contact: Vec<f64>,
     /// Contact step limit delta_max / v_d, s ([`crate::integration::time_step`]); `None` without contact.
     contact_dt_s: Option<f64>,
     pub(crate) external_work_j: f64,
@@ -250,7 +253,7 @@ impl Structure {
         }
     }
 
-    fn rebuild_pattern(&mut self) {
+    pub(crate) fn rebuild_pattern(&mut self) {
         let pairs: Vec<(usize, usize)> = self.contact_pairs.iter().copied().collect();
         self.system = SparseSystem::new(
             self.model.nodes.len(),

@@ -56,14 +56,14 @@ pub struct ElementView {
 }
 
 /// Something that happened during a step.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum StructureEvent {
     /// An element met the fracture criterion eq. (17) and split.
     Fracture(FractureEvent),
 }
 
 /// A fracture (seed eq. (17)).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FractureEvent {
     /// Simulated time at the end of the step, s.
     pub time_s: f64,
@@ -92,7 +92,7 @@ pub struct FractureEvent {
 }
 
 /// Totals of the whole structure before (index 0) and after (index 1) one fracture split.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct SplitBalance {
     /// Total mass, kg.
     pub mass_kg: [f64; 2],

@@ -13,7 +13,7 @@
 pub const ASI_GAUSS_SHIFT: f64 = 0.154_700_538_379_251_5;
 
 /// Which half of its ASI-Gauss member an element is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Role {
     /// Member-start side (element 1; its node 2 is the member mid-node).
     First,
@@ -22,7 +22,7 @@ pub enum Role {
 }
 
 /// Element end at which a plastic hinge sits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum HingeEnd {
     /// At the element's node 1 (r = -1).
     Node1,
