@@ -180,7 +180,15 @@ impl Structure {
             })
         })();
         self.mats = mats;
-        let iterations = result?;
+        let iterations = match result {
+            Ok(iterations) => iterations,
+            Err(e) => {
+                // the element matrices were overwritten by the trial states: back to the unchanged
+                // state's, as a step after the failed solve (or a checkpoint) expects
+                self.refresh_element_matrices();
+                return Err(e);
+            }
+        };
         self.state = trial;
         self.v.iter_mut().for_each(|x| *x = 0.0);
         self.a.iter_mut().for_each(|x| *x = 0.0);
