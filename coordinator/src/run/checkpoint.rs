@@ -51,7 +51,7 @@ pub struct CoordinatorState {
 }
 
 /// The part of [`Ledger`] a resumed run goes on from.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct LedgerState {
     /// Timing split, s.
     pub timings: Timings,
@@ -242,14 +242,7 @@ mod tests {
             overrides: Vec::new(),
             step,
             probe_names: vec!["front_x_m".into()],
-            ledger: LedgerState {
-                timings: Timings::default(),
-                counts: BTreeMap::new(),
-                stats: BTreeMap::new(),
-                events: Vec::new(),
-                momentum: Momentum::default(),
-                warnings: Vec::new(),
-            },
+            ledger: LedgerState::default(),
             coupling: CouplingState::default(),
             epoch: 0,
             max_subs: 0,

@@ -15,6 +15,7 @@
 
 mod checkpoint;
 mod deadline;
+mod images;
 mod peers;
 mod window;
 

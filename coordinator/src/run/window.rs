@@ -10,6 +10,7 @@ use protocol::naming::RunId;
 use protocol::wire::StepHeader;
 
 use super::deadline::WindowKind;
+use super::images::Images;
 use super::peers::{Fleet, Stop};
 use super::{Ledger, RunOptions};
 use crate::case_file::LoadedCase;
@@ -232,7 +233,7 @@ impl<'a> Scheme<'a> {
             let t = Instant::now();
             snapshots(fleet, run, 0, &mut out, &mut buffers, timeout)?;
             images
-                .draw(0, &out.dir, &buffers)
+                .draw(0, &out.dir, &buffers.particles, &buffers.beams)
                 .map_err(Stop::coordinator)?;
             ledger.timings.output += t.elapsed().as_secs_f64();
         }
@@ -570,7 +571,12 @@ impl<'a> Scheme<'a> {
                 self.timeout,
             )?;
             self.images
-                .draw(n + 1, &self.out.dir, &self.buffers)
+                .draw(
+                    n + 1,
+                    &self.out.dir,
+                    &self.buffers.particles,
+                    &self.buffers.beams,
+                )
                 .map_err(io)?;
         }
         let output_s = o0.elapsed().as_secs_f64();
@@ -603,75 +609,6 @@ impl<'a> Scheme<'a> {
             ledger.timings.output += t.elapsed().as_secs_f64();
         }
         Ok(())
-    }
-}
-
-/// The side-view images the case asks for (`output.images_at_s`).
-struct Images {
-    /// Windows completed at each image time.
-    steps: Vec<u64>,
-    dt: f64,
-    x_range: (f64, f64),
-    z_range: (f64, f64),
-    speed_scale: f64,
-    particle_diameter_m: f64,
-    title: String,
-}
-
-impl Images {
-    fn of(loaded: &LoadedCase) -> Images {
-        let case = &loaded.case;
-        let dt = case.run.dt_s;
-        let (lo, hi) = (case.tank.min_m, case.tank.max_m);
-        // colour scale: a dam-break front runs at 2 √(g H) (Ritter), H the tallest water
-        let g = case
-            .physics
-            .gravity_m_s2
-            .iter()
-            .map(|c| c * c)
-            .sum::<f64>()
-            .sqrt();
-        let h = case
-            .fluid
-            .iter()
-            .flat_map(|f| &f.water)
-            .map(|w| w.max_m[2] - lo[2])
-            .fold(0.0, f64::max);
-        Images {
-            steps: case
-                .output
-                .images_at_s
-                .iter()
-                .map(|t| (t / dt).round() as u64)
-                .collect(),
-            dt,
-            x_range: (lo[0], hi[0]),
-            z_range: (lo[2], hi[2]),
-            speed_scale: (2.0 * (g * h).sqrt()).max(0.1),
-            particle_diameter_m: case.fluid.as_ref().map_or(0.005, |f| f.particle_diameter_m),
-            title: case.title.clone(),
-        }
-    }
-
-    /// Draws `plots/snapshot_<t>.png` if `completed` is an image time.
-    fn draw(&self, completed: u64, dir: &std::path::Path, b: &Buffers) -> Result<(), String> {
-        if !self.steps.contains(&completed) {
-            return Ok(());
-        }
-        let t = completed as f64 * self.dt;
-        let path = dir.join("plots").join(format!("snapshot_{t:.4}s.png"));
-        crate::output::plots::side_view(
-            &path,
-            &crate::output::plots::SideView {
-                title: format!("{}  t = {t:.3} s", self.title),
-                x_range: self.x_range,
-                z_range: self.z_range,
-                speed_scale: self.speed_scale,
-                particle_diameter_m: self.particle_diameter_m,
-                particles: &b.particles,
-                beams: &b.beams,
-            },
-        )
     }
 }
 
