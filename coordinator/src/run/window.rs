@@ -278,7 +278,13 @@ impl<'a> Scheme<'a> {
         let outputs = self.out.cursor().map_err(Stop::coordinator)?;
         let probe_names = self.out.probe_names().to_vec();
         let state = super::CoordinatorState {
-            case_path: loaded.path.display().to_string(),
+            // Absolute (the folder is canonical), so a resume works from any folder.
+            case_path: loaded
+                .path
+                .file_name()
+                .map_or_else(|| loaded.path.clone(), |f| loaded.dir.join(f))
+                .display()
+                .to_string(),
             merged_toml: loaded.merged_toml.clone(),
             overrides: loaded.overrides.clone(),
             step,
