@@ -7,6 +7,7 @@
 
 use std::path::Path;
 use std::process::{Child, Stdio};
+use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use integration_tests::{Scratch, alive, case, children_of, cmdline, coordinator, run_ok, signal};
@@ -18,13 +19,17 @@ const EVERY: &str = "0.025";
 /// Windows in a run.
 const WINDOWS: usize = 600;
 
-/// The uninterrupted run's CSV files (no checkpoints).
-fn reference() -> (Scratch, Vec<u8>, Vec<u8>) {
-    let out = Scratch::new("ckpt-reference");
-    run_ok(&case("paper_prism_unresolved"), out.path(), &SET);
-    let forces = std::fs::read(out.join("forces.csv")).unwrap();
-    let probes = std::fs::read(out.join("probes.csv")).unwrap();
-    (out, forces, probes)
+/// The uninterrupted run's `forces.csv` and `probes.csv` (no checkpoints), run once for the
+/// tests of this file.
+fn reference() -> &'static (Vec<u8>, Vec<u8>) {
+    static REFERENCE: OnceLock<(Vec<u8>, Vec<u8>)> = OnceLock::new();
+    REFERENCE.get_or_init(|| {
+        let out = Scratch::new("ckpt-reference");
+        run_ok(&case("paper_prism_unresolved"), out.path(), &SET);
+        let forces = std::fs::read(out.join("forces.csv")).unwrap();
+        let probes = std::fs::read(out.join("probes.csv")).unwrap();
+        (forces, probes)
+    })
 }
 
 /// Starts the run with checkpoints.
@@ -104,7 +109,7 @@ fn assert_same_outputs(out: &Path, forces: &[u8], probes: &[u8]) {
 /// resumed from the one before with --from-previous; then equal outputs.
 #[test]
 fn a_run_whose_coordinator_was_killed_resumes_to_the_same_outputs() {
-    let (_r, forces, probes) = reference();
+    let (forces, probes) = reference();
     let out = Scratch::new("ckpt-coordinator");
     let mut child = start(out.path());
     let kill_at = random_window();
@@ -134,13 +139,13 @@ fn a_run_whose_coordinator_was_killed_resumes_to_the_same_outputs() {
     );
     let (code, err) = resume(out.path(), &["--from-previous"]);
     assert_eq!(code, Some(0), "{err}");
-    assert_same_outputs(out.path(), &forces, &probes);
+    assert_same_outputs(out.path(), forces, probes);
 }
 
 /// The fluid participant killed outright: the run fails, naming it; resumed, equal outputs.
 #[test]
 fn a_run_whose_fluid_was_killed_resumes_to_the_same_outputs() {
-    let (_r, forces, probes) = reference();
+    let (forces, probes) = reference();
     let out = Scratch::new("ckpt-fluid");
     let mut child = start(out.path());
     let kill_at = random_window();
@@ -158,12 +163,12 @@ fn a_run_whose_fluid_was_killed_resumes_to_the_same_outputs() {
     assert!(!alive(fluid));
     let (code, err) = resume(out.path(), &[]);
     assert_eq!(code, Some(0), "{err}");
-    assert_same_outputs(out.path(), &forces, &probes);
+    assert_same_outputs(out.path(), forces, probes);
     // A finished run resumed again redoes the windows after its last checkpoint: the outputs
     // stay the same.
     let (code, err) = resume(out.path(), &[]);
     assert_eq!(code, Some(0), "{err}");
-    assert_same_outputs(out.path(), &forces, &probes);
+    assert_same_outputs(out.path(), forces, probes);
 }
 
 /// A participant that cannot checkpoint (the reference participants) makes a run with
