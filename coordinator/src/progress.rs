@@ -16,6 +16,8 @@ pub enum Progress {
     Lines {
         /// Total windows.
         total: u64,
+        /// Windows done before this process started (a resumed run).
+        first: u64,
         /// Start of the run.
         started: Instant,
         /// Last line printed.
@@ -26,8 +28,9 @@ pub enum Progress {
 }
 
 impl Progress {
-    /// A bar if standard error is a terminal, plain lines otherwise; nothing if `quiet`.
-    pub fn new(total: u64, quiet: bool) -> Progress {
+    /// A bar if standard error is a terminal, plain lines otherwise; nothing if `quiet`. `first`
+    /// windows are done already (a resumed run; the ETA counts from there).
+    pub fn new(total: u64, first: u64, quiet: bool) -> Progress {
         if quiet {
             return Progress::Quiet;
         }
@@ -38,11 +41,14 @@ impl Progress {
             )
             .unwrap_or_else(|_| ProgressStyle::default_bar());
             bar.set_style(style);
+            bar.set_position(first);
+            bar.reset_eta();
             Progress::Bar(bar)
         } else {
             let now = Instant::now();
             Progress::Lines {
                 total,
+                first,
                 started: now,
                 last: now,
             }
@@ -58,6 +64,7 @@ impl Progress {
             }
             Progress::Lines {
                 total,
+                first,
                 started,
                 last,
             } => {
@@ -65,8 +72,8 @@ impl Progress {
                 if now.duration_since(*last) >= LINE_EVERY || done == *total {
                     *last = now;
                     let elapsed = now.duration_since(*started).as_secs_f64();
-                    let eta = if done > 0 {
-                        elapsed * (*total - done) as f64 / done as f64
+                    let eta = if done > *first {
+                        elapsed * (*total - done) as f64 / (done - *first) as f64
                     } else {
                         f64::NAN
                     };

@@ -237,7 +237,8 @@ impl<'a> Scheme<'a> {
                 .map_err(Stop::coordinator)?;
             ledger.timings.output += t.elapsed().as_secs_f64();
         }
-        let progress = Progress::new(n_steps, options.quiet);
+        let first = resume.map_or(0, |r| r.step);
+        let progress = Progress::new(n_steps, first, options.quiet);
         let totals = vec![MemberTotals::default(); case.members.len()];
         let faults = protocol::fault::requested();
         Ok(Scheme {
