@@ -110,7 +110,8 @@ fn resolve(solver: &str, role: Role, case_dir: &Path) -> Result<PathBuf, String>
 }
 
 /// Runs `<solver> --check -` with the merged case on standard input; the solver prints one
-/// line `key `…`: reason` per problem and exits 2 if the case is not valid for it. A solver that
+/// line `key `…`: reason` per problem and exits 2 if the case is not valid for it (a key of a
+/// generated member is moved to its generator's, [`crate::case_file::Generated::remap`]). A solver that
 /// has not answered within `run.handshake_timeout_s` is stopped and the check fails.
 pub fn check_with_solver(spec: &ParticipantSpec, loaded: &LoadedCase) -> Vec<CaseError> {
     let file = loaded.path.display().to_string();
@@ -176,30 +177,33 @@ pub fn check_with_solver(spec: &ParticipantSpec, loaded: &LoadedCase) -> Vec<Cas
     let stderr = String::from_utf8_lossy(&bytes);
     match status.code() {
         Some(0) => Vec::new(),
-        Some(2) => stderr
-            .lines()
-            .filter_map(|line| {
-                let line = line.trim();
-                let body = line.split_once("] ").map(|(_, b)| b).unwrap_or(line);
-                if body.is_empty() {
-                    return None;
-                }
-                Some(
-                    match body.strip_prefix("key `").and_then(|r| r.split_once("`: ")) {
-                        Some((key, reason)) => CaseError {
-                            file: file.clone(),
-                            key: key.to_string(),
-                            reason: format!("{reason} (checked by {})", spec.solver),
+        // a generated member's problem at the generator's key that made it
+        Some(2) => loaded.generated.remap(
+            stderr
+                .lines()
+                .filter_map(|line| {
+                    let line = line.trim();
+                    let body = line.split_once("] ").map(|(_, b)| b).unwrap_or(line);
+                    if body.is_empty() {
+                        return None;
+                    }
+                    Some(
+                        match body.strip_prefix("key `").and_then(|r| r.split_once("`: ")) {
+                            Some((key, reason)) => CaseError {
+                                file: file.clone(),
+                                key: key.to_string(),
+                                reason: format!("{reason} (checked by {})", spec.solver),
+                            },
+                            None => CaseError {
+                                file: file.clone(),
+                                key: String::new(),
+                                reason: format!("{}: {body}", spec.solver),
+                            },
                         },
-                        None => CaseError {
-                            file: file.clone(),
-                            key: String::new(),
-                            reason: format!("{}: {body}", spec.solver),
-                        },
-                    },
-                )
-            })
-            .collect(),
+                    )
+                })
+                .collect(),
+        ),
         _ => fail(format!(
             "{} --check failed ({}): {}",
             spec.solver,

@@ -66,7 +66,12 @@ pub fn check_case(
     if let Ok(abs) = loaded.dir.canonicalize() {
         loaded.dir = abs;
     }
-    let errors = validate::validate(&loaded.case, &loaded.path.display().to_string());
+    let file = loaded.path.display().to_string();
+    let errors = validate::validate(&loaded.case, &file);
+    if !errors.is_empty() {
+        return Err(loaded.generated.remap(errors));
+    }
+    let errors = case_file::generate::overlap::check(&loaded.case, &loaded.generated, &file);
     if !errors.is_empty() {
         return Err(errors);
     }
@@ -157,6 +162,15 @@ fn print_errors(errors: &[CaseError]) {
 pub fn check_command(path: &Path, overrides: &[String]) -> u8 {
     match prepare(path, overrides) {
         Ok((loaded, specs)) => {
+            for g in &loaded.generated.records {
+                eprintln!(
+                    "{} {}: {} member{}",
+                    g.kind,
+                    g.name,
+                    g.members.len(),
+                    if g.members.len() == 1 { "" } else { "s" }
+                );
+            }
             let roles: Vec<String> = specs
                 .iter()
                 .map(|s| format!("{} = {}", s.role, s.solver))
@@ -276,6 +290,8 @@ pub fn resume_command(out: &Path, from_previous: bool, quiet: bool) -> u8 {
     let case_path = PathBuf::from(&state.case_path);
     let prepared = check_case(&case_path, &state.merged_toml, &[]).and_then(|mut loaded| {
         loaded.overrides = state.overrides.clone();
+        // The checkpoint's case is the expanded one; what the generators made is kept beside it.
+        loaded.generated.records = state.generated.clone();
         let specs = launch::participants(&loaded)?;
         Ok((loaded, specs))
     });

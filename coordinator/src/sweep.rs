@@ -291,21 +291,21 @@ fn gather(
         plot(
             &format!("sweep_{safe}_fx.png"),
             &format!("{name}: x-force"),
-            "fx (N)",
+            "x-force on the member (N)",
             &pts(&|h, j, _| h.fx[j]),
         )?;
         if o.per_value {
             plot(
                 &format!("sweep_{safe}_fx_per_value.png"),
                 &format!("{name}: x-force / {key}"),
-                "fx / value",
+                &format!("x-force / {key} (N per unit of {key})"),
                 &pts(&|h, j, v| h.fx[j] / v),
             )?;
         }
         plot(
             &format!("sweep_{safe}_mean_vx.png"),
             &format!("{name}: mean sampled x-velocity"),
-            "vx (m/s)",
+            "mean sampled x-velocity (m/s)",
             &pts(&|h, j, _| h.vx[j]),
         )?;
     }

@@ -539,6 +539,10 @@ pub struct Output {
     /// `coordinator resume --from-previous` has one to fall back on.
     #[serde(default = "defaults::checkpoint_keep")]
     pub checkpoint_keep: u64,
+    /// Which members get rows in `forces.csv`: names or patterns (`*` any run of characters,
+    /// `?` one character); default `["*"]`, every member.
+    #[serde(default = "defaults::forces_members")]
+    pub forces_members: Vec<String>,
 }
 
 impl Default for Output {
@@ -550,11 +554,17 @@ impl Default for Output {
             images_at_s: Vec::new(),
             checkpoint_every_s: None,
             checkpoint_keep: defaults::checkpoint_keep(),
+            forces_members: defaults::forces_members(),
         }
     }
 }
 
 impl Output {
+    /// Whether member `name` gets rows in `forces.csv` (`forces_members`).
+    pub fn writes_forces_of(&self, name: &str) -> bool {
+        self.forces_members.iter().any(|p| glob_match(p, name))
+    }
+
     /// Windows between checkpoints with windows of `dt_s` (0 = none).
     pub fn checkpoint_every(&self, dt_s: f64) -> u64 {
         match self.checkpoint_every_s {
@@ -572,6 +582,32 @@ impl Output {
             ((interval / dt_s).round() as u64).max(1)
         }
     }
+}
+
+/// Whether `name` matches `pattern`: `*` stands for any run of characters (none included),
+/// `?` for one character, every other character for itself (case-sensitive).
+pub fn glob_match(pattern: &str, name: &str) -> bool {
+    let (p, n): (Vec<char>, Vec<char>) = (pattern.chars().collect(), name.chars().collect());
+    let (mut i, mut j) = (0, 0);
+    // The last `*` seen and the name position it was tried at (backtracking point).
+    let mut star: Option<(usize, usize)> = None;
+    while j < n.len() {
+        if i < p.len() && (p[i] == '?' || (p[i] != '*' && p[i] == n[j])) {
+            i += 1;
+            j += 1;
+        } else if i < p.len() && p[i] == '*' {
+            star = Some((i, j));
+            i += 1;
+        } else if let Some((si, sj)) = star {
+            // let the last `*` take one more character
+            i = si + 1;
+            j = sj + 1;
+            star = Some((si, sj + 1));
+        } else {
+            return false;
+        }
+    }
+    p[i..].iter().all(|c| *c == '*')
 }
 
 /// `[[output.reference]]`: a two-column CSV (lines starting with `#` are comments, then one
@@ -627,11 +663,7 @@ impl Case {
                 finite::reason(value)
             )));
         }
-        let value = toml::Value::Table(table);
-        serde_path_to_error::deserialize(value).map_err(|e| {
-            let path = e.path().to_string();
-            let message = e.into_inner().message().trim().to_string();
-            let (key, reason) = key_and_reason(&path, &message);
+        from_value_at(toml::Value::Table(table), "").map_err(|(key, reason)| {
             if key.is_empty() {
                 crate::ProtocolError::Case(reason)
             } else {
@@ -669,6 +701,28 @@ impl Case {
     pub fn n_steps(&self) -> u64 {
         (self.run.end_time_s / self.run.dt_s).round().max(0.0) as u64
     }
+}
+
+/// Deserializes `value`, the table found at dotted key `prefix` of a case (empty: the whole
+/// case), into `T`; an error is (key, reason) with the key that is wrong, as
+/// [`Case::from_table`] names it (the coordinator reads the tables it expands, such as
+/// `[[member_array]]`, with it).
+pub fn from_value_at<T: serde::de::DeserializeOwned>(
+    value: toml::Value,
+    prefix: &str,
+) -> Result<T, (String, String)> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let message = e.into_inner().message().trim().to_string();
+        let (key, reason) = key_and_reason(&path, &message);
+        let key = match (prefix.is_empty(), key.is_empty()) {
+            (true, _) => key,
+            (false, true) => prefix.to_string(),
+            (false, false) if key.starts_with('[') => format!("{prefix}{key}"),
+            (false, false) => format!("{prefix}.{key}"),
+        };
+        (key, reason)
+    })
 }
 
 /// The key and reason of a schema error at serde path `path` (`.` = the top level): a missing

@@ -5,7 +5,10 @@ use std::path::{Path, PathBuf};
 
 use protocol::case::Case;
 
+pub mod generate;
 mod syntax;
+
+pub use generate::{Generated, GeneratorRecord};
 
 /// One problem with a case: ``<file>: key `<key>`: <reason>``.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -43,6 +46,9 @@ pub struct LoadedCase {
     pub merged: toml::Table,
     /// The `--set` overrides as given.
     pub overrides: Vec<String>,
+    /// The members that `[[member_array]]` and `[[frame]]` made (they are in `case`, `merged`
+    /// and `merged_toml` as `[[member]]` tables).
+    pub generated: Generated,
 }
 
 /// Reads, overrides and parses a case file.
@@ -76,39 +82,35 @@ pub fn parse(path: &Path, text: &str, overrides: &[String]) -> Result<LoadedCase
         let (key, reason) = syntax::describe(text, &e);
         err(&key, reason)
     })?;
-    let mut errors = Vec::new();
-    for item in overrides {
-        if let Err((key, reason)) = apply_override(&mut table, item) {
-            errors.push(CaseError {
-                file: file.clone(),
-                key,
-                reason: format!("in --set {item}: {reason}"),
-            });
-        }
+    // Overrides of `member.…` apply after the generators have been expanded, so that they can
+    // name a generated member (`--set member.forest_r03_c07.drag_width_m=0.01`); the others
+    // before, so that they can change a generator (`--set member_array.forest.rows=5`).
+    let (mut late, mut early): (Vec<&String>, Vec<&String>) = overrides
+        .iter()
+        .partition(|o| o.trim_start().starts_with("member."));
+    let generators = ["member_array", "frame"];
+    if !generators.iter().any(|g| table.contains_key(*g)) {
+        // no generator: one pass, in the order given
+        early = overrides.iter().collect();
+        late.clear();
     }
-    if !errors.is_empty() {
-        return Err(errors);
-    }
-    // Every non-finite float, not only the first the typed parse would refuse.
-    for (key, value) in protocol::case::non_finite_floats(&table) {
-        errors.push(CaseError {
-            file: file.clone(),
-            key,
-            reason: format!("must be a finite number, got {value}"),
-        });
-    }
-    if !errors.is_empty() {
-        return Err(errors);
+    apply_overrides(&mut table, &early, &file)?;
+    finite_floats(&table, &file)?;
+    let generated = generate::expand(&mut table, &file)?;
+    if !late.is_empty() {
+        apply_overrides(&mut table, &late, &file)?;
+        finite_floats(&table, &file)?;
     }
     let case = Case::from_table(table.clone()).map_err(|e| {
         let message = e.to_string();
-        match message
+        let errors = match message
             .strip_prefix("key `")
             .and_then(|r| r.split_once("`: "))
         {
             Some((key, reason)) => err(key, reason.to_string()),
             None => err("", message),
-        }
+        };
+        generated.remap(errors)
     })?;
     let merged_toml = toml::to_string(&table).map_err(|e| err("", format!("re-encoding: {e}")))?;
     let dir = path
@@ -123,7 +125,48 @@ pub fn parse(path: &Path, text: &str, overrides: &[String]) -> Result<LoadedCase
         merged_toml,
         merged: table,
         overrides: overrides.to_vec(),
+        generated,
     })
+}
+
+/// Applies `--set` overrides; every one that fails is an error.
+fn apply_overrides(
+    table: &mut toml::Table,
+    overrides: &[&String],
+    file: &str,
+) -> Result<(), Vec<CaseError>> {
+    let mut errors = Vec::new();
+    for item in overrides {
+        if let Err((key, reason)) = apply_override(table, item) {
+            errors.push(CaseError {
+                file: file.to_string(),
+                key,
+                reason: format!("in --set {item}: {reason}"),
+            });
+        }
+    }
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(errors)
+    }
+}
+
+/// Every non-finite float, not only the first the typed parse would refuse.
+fn finite_floats(table: &toml::Table, file: &str) -> Result<(), Vec<CaseError>> {
+    let errors: Vec<CaseError> = protocol::case::non_finite_floats(table)
+        .into_iter()
+        .map(|(key, value)| CaseError {
+            file: file.to_string(),
+            key,
+            reason: format!("must be a finite number, got {value}"),
+        })
+        .collect();
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(errors)
+    }
 }
 
 /// Applies `dotted.key=value`. The value is read as a TOML value (`1e-3`, `true`, `[1, 0, 0]`,

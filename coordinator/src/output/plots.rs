@@ -42,7 +42,18 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
-/// Draws the series into a 1000 × 600 PNG with axis labels and a legend.
+/// Width of the plot itself, px (the legend comes to its right).
+const PLOT_WIDTH: u32 = 1000;
+/// Height of the image, px.
+const PLOT_HEIGHT: u32 = 600;
+/// Height of one legend entry, px.
+const LEGEND_LINE: i32 = 24;
+/// Longest legend label drawn, characters (longer ones are cut with `…`).
+const LEGEND_CHARS: usize = 40;
+
+/// Draws the series into a PNG: a 1000 × 600 plot with axis labels and, to its right, outside
+/// the plot area so that it never covers the data, a legend of the series (as many as fit in
+/// the height; the rest are counted).
 pub fn line_plot(
     path: &Path,
     title: &str,
@@ -66,20 +77,27 @@ pub fn line_plot(
         .iter()
         .flat_map(|s| s.points.iter().filter(|p| inside(p)).map(|p| p.1));
     let (y0, y1) = bounds(ys);
-    let root = BitMapBackend::new(path, (1000, 600)).into_drawing_area();
+    let labels: Vec<String> = series.iter().map(|s| legend_text(&s.label)).collect();
+    let legend_width = legend_width(&labels);
+    let root =
+        BitMapBackend::new(path, (PLOT_WIDTH + legend_width, PLOT_HEIGHT)).into_drawing_area();
     let e = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     root.fill(&WHITE).map_err(|x| e(&x))?;
-    let mut chart = ChartBuilder::on(&root)
+    let (plot_area, legend_area) = root.split_horizontally(PLOT_WIDTH);
+    let mut chart = ChartBuilder::on(&plot_area)
         .caption(title, ("sans-serif", 26))
         .margin(15)
         .x_label_area_size(50)
-        .y_label_area_size(80)
+        .y_label_area_size(95)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|x| e(&x))?;
+    let (x_ticks, y_ticks) = (|v: &f64| tick(*v, x0, x1), |v: &f64| tick(*v, y0, y1));
     chart
         .configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
+        .x_label_formatter(&x_ticks)
+        .y_label_formatter(&y_ticks)
         .label_style(("sans-serif", 16))
         .draw()
         .map_err(|x| e(&x))?;
@@ -89,9 +107,7 @@ pub fn line_plot(
         if s.markers {
             chart
                 .draw_series(points.map(|p| Circle::new(p, 4, color.filled())))
-                .map_err(|x| e(&x))?
-                .label(s.label.clone())
-                .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+                .map_err(|x| e(&x))?;
         } else {
             // A line of few points (a sweep) also shows its points.
             if s.points.len() <= 20 {
@@ -106,22 +122,80 @@ pub fn line_plot(
             let width = if s.points.len() <= 20 { 2 } else { 1 };
             chart
                 .draw_series(LineSeries::new(points, color.stroke_width(width)))
-                .map_err(|x| e(&x))?
-                .label(s.label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                });
+                .map_err(|x| e(&x))?;
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(|x| e(&x))?;
+    draw_legend(&legend_area, series, &labels).map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))
+}
+
+/// A tick label on an axis from `lo` to `hi`: with enough decimals to tell ten ticks apart, or
+/// in exponent form (three digits) for values below 1e-3 or from 1e5 up.
+fn tick(v: f64, lo: f64, hi: f64) -> String {
+    let span = (hi - lo).abs();
+    let magnitude = lo.abs().max(hi.abs());
+    if !(span > 0.0 && span.is_finite()) {
+        return format!("{v}");
+    }
+    if !(1e-3..1e5).contains(&magnitude) {
+        return format!("{v:.2e}");
+    }
+    let decimals = (-(span / 10.0).log10()).ceil().clamp(0.0, 6.0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// A label as the legend shows it (cut after [`LEGEND_CHARS`] characters).
+fn legend_text(label: &str) -> String {
+    if label.chars().count() > LEGEND_CHARS {
+        let cut: String = label.chars().take(LEGEND_CHARS - 1).collect();
+        cut + "…"
+    } else {
+        label.to_string()
+    }
+}
+
+/// Width of the legend column, px: room for the longest label (about 9 px a character at
+/// 16 px) after the sample line; none without series.
+fn legend_width(labels: &[String]) -> u32 {
+    if labels.is_empty() {
+        return 0;
+    }
+    let longest = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as u32;
+    (50 + 9 * longest).clamp(120, 50 + 9 * LEGEND_CHARS as u32)
+}
+
+/// The legend, one entry a line from the top of the plot area down: a sample of the line (or
+/// marker) and the label; entries beyond the image height are counted in a last line.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    series: &[Series<'_>],
+    labels: &[String],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let top = 60;
+    let fit = ((PLOT_HEIGHT as i32 - top - 40) / LEGEND_LINE).max(1) as usize;
+    let shown = if series.len() > fit { fit - 1 } else { fit };
+    for (i, (s, label)) in series.iter().zip(labels).take(shown).enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        let y = top + LEGEND_LINE * i as i32;
+        if s.markers {
+            area.draw(&Circle::new((20, y), 4, color.filled()))?;
+        } else {
+            area.draw(&PathElement::new(
+                vec![(6, y), (34, y)],
+                color.stroke_width(2),
+            ))?;
+        }
+        area.draw(&Text::new(label.clone(), (42, y - 9), ("sans-serif", 16)))?;
+    }
+    if series.len() > shown {
+        let y = top + LEGEND_LINE * shown as i32;
+        area.draw(&Text::new(
+            format!("… and {} more", series.len() - shown),
+            (42, y - 9),
+            ("sans-serif", 16),
+        ))?;
+    }
+    Ok(())
 }
 
 /// Axis range of the values with a 5 % margin (a unit range around a constant).
@@ -227,6 +301,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn tick_labels_tell_the_ticks_apart() {
+        assert_eq!(tick(90.0, 0.0, 95.0), "90");
+        assert_eq!(tick(0.5, 0.0, 1.0), "0.5");
+        assert_eq!(tick(2.0e-5, 0.0, 3.4e-5), "2.00e-5");
+        assert_eq!(tick(2.5e6, 0.0, 3e6), "2.50e6");
+        assert_eq!(tick(0.012, 0.01, 0.014), "0.0120");
+    }
+
+    #[test]
     fn writes_a_png_with_text() {
         let path = std::env::temp_dir().join(format!("cosim-plot-{}.png", std::process::id()));
         let pts: Vec<(f64, f64)> = (0..50)
@@ -246,6 +329,10 @@ mod tests {
         .unwrap();
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
+        // the legend is a column to the right of the 1000 px plot, not over the data
+        let width = u32::from_be_bytes([bytes[16], bytes[17], bytes[18], bytes[19]]);
+        assert_eq!(width, PLOT_WIDTH + legend_width(&["a".to_string()]));
+        assert!(width > PLOT_WIDTH);
         let _ = std::fs::remove_file(&path);
     }
 }

@@ -6,12 +6,13 @@
 //! files themselves: their numbers are written in Rust's shortest round-trip form, so parsing
 //! them gives the very values that were written.
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use super::csv::CsvFile;
-use super::{Outputs, SnapshotSeries, headers, io_error, vtu};
+use super::{MemberOutputs, Outputs, SnapshotSeries, for_each_row, headers, io_error, vtu};
 
 /// How far the outputs were written at a checkpoint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -47,7 +48,7 @@ impl Outputs {
     /// files rewritten with the checkpoint's entries and the VTU files written after it removed.
     pub fn resume(
         dir: &Path,
-        member_names: Vec<String>,
+        members: MemberOutputs,
         probe_names: Vec<String>,
         cursor: &OutputCursor,
     ) -> Result<Outputs, String> {
@@ -56,7 +57,7 @@ impl Outputs {
             ("probes.csv", cursor.probes_bytes),
             ("coupling.csv", cursor.coupling_bytes),
         ];
-        let mut out = Outputs::open(dir, member_names, probe_names, |path, header| {
+        let mut out = Outputs::open(dir, members, probe_names, |path, header| {
             let len = lengths
                 .iter()
                 .find(|(name, _)| path.ends_with(name))
@@ -74,55 +75,65 @@ impl Outputs {
         Ok(out)
     }
 
-    /// The force and probe histories, from `forces.csv` and `probes.csv` as far as written.
+    /// What the plots and the reference comparisons read, from the files as far as written:
+    /// the members' peak |fx| from `forces.csv`, the total force from `coupling.csv`, the probe
+    /// histories from `probes.csv` (each read a line at a time).
     fn read_histories(&mut self) -> Result<(), String> {
-        let [force_header, probe_header, _] = headers(&self.probe_names);
-        let fx = force_header
-            .iter()
-            .position(|c| c == "fx_n")
-            .expect("fx_n column");
+        let [force_header, _, coupling_header] = headers(&self.probe_names);
+        let column = |header: &[String], name: &str| {
+            header
+                .iter()
+                .position(|c| c == name)
+                .expect("a column of the header")
+        };
+        let fx = column(&force_header, "fx_n");
         let forces = self.dir.join("forces.csv");
-        for (line, cells) in rows(&forces, force_header.len())? {
-            let member = self.member_names.iter().position(|m| *m == cells[1]);
-            let (Some(i), Ok(t), Ok(f)) = (member, cells[0].parse(), cells[fx].parse()) else {
+        let index: HashMap<String, usize> = self
+            .members
+            .names
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| self.members.written[*i])
+            .map(|(i, n)| (n.clone(), i))
+            .collect();
+        let mut peaks = Vec::new();
+        for_each_row(&forces, |line, cells| {
+            let member = index.get(cells[1]).copied();
+            let (Some(i), Ok(_), Ok(f)) = (member, cells[0].parse::<f64>(), cells[fx].parse())
+            else {
                 return Err(format!(
                     "{}:{line}: not a row this run wrote",
                     forces.display()
                 ));
             };
-            self.force_history[i].push((t, f));
+            peaks.push((i, f));
+            Ok(())
+        })?;
+        for (i, f) in peaks {
+            self.note_peak(i, f);
         }
+        let total = column(&coupling_header, "fx_n");
+        let coupling = self.dir.join("coupling.csv");
+        let mut totals = Vec::new();
+        for_each_row(&coupling, |line, cells| {
+            let (Ok(t), Ok(f)) = (cells[0].parse(), cells[total].parse()) else {
+                return Err(format!("{}:{line}: not a number", coupling.display()));
+            };
+            totals.push((t, f));
+            Ok(())
+        })?;
+        self.total_fx = totals;
         let probes = self.dir.join("probes.csv");
-        for (line, cells) in rows(&probes, probe_header.len())? {
+        let history = &mut self.probe_history;
+        for_each_row(&probes, |line, cells| {
             let values: Result<Vec<f64>, _> = cells.iter().map(|c| c.parse::<f64>()).collect();
             let values = values.map_err(|e| format!("{}:{line}: {e}", probes.display()))?;
-            for (h, v) in self.probe_history.iter_mut().zip(&values[1..]) {
+            for (h, v) in history.iter_mut().zip(&values[1..]) {
                 h.push((values[0], *v));
             }
-        }
-        Ok(())
+            Ok(())
+        })
     }
-}
-
-/// The data rows of a CSV file (header skipped) with their line numbers, split at commas; each
-/// must have `columns` cells.
-fn rows(path: &Path, columns: usize) -> Result<Vec<(usize, Vec<String>)>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let mut out = Vec::new();
-    for (k, line) in text.lines().enumerate().skip(1) {
-        let cells: Vec<String> = line.split(',').map(str::to_string).collect();
-        if cells.len() != columns {
-            return Err(format!(
-                "{}:{}: {} cells for {columns} columns",
-                path.display(),
-                k + 1,
-                cells.len()
-            ));
-        }
-        out.push((k + 1, cells));
-    }
-    Ok(out)
 }
 
 impl SnapshotSeries {
@@ -151,6 +162,8 @@ impl SnapshotSeries {
 mod tests {
     use super::*;
     use crate::coupling::MemberTotals;
+    use crate::coupling::hydrodynamics::V3;
+    use crate::output::CouplingRow;
 
     /// Rows after the cursor are cut, the histories come back bit for bit, and rows written
     /// after the resume follow the cursor.
@@ -159,17 +172,39 @@ mod tests {
         let base = std::env::temp_dir().join(format!("cosim-out-resume-{}", std::process::id()));
         let (a, b) = (base.join("straight"), base.join("resumed"));
         let _ = std::fs::remove_dir_all(&base);
-        let members = vec!["post".to_string()];
+        // Three members, the middle one not written to forces.csv.
+        let members = MemberOutputs {
+            names: vec!["post".into(), "quiet".into(), "pile".into()],
+            written: vec![true, false, true],
+        };
         let probes = vec!["front".to_string()];
         let totals = |k: u32| {
             let mut t = MemberTotals::default();
             t.drag.x = 0.1 * f64::from(k) + 1e-17;
             t.buoyancy.z = -1.0 / 3.0;
-            vec![t]
+            let mut quiet = t;
+            quiet.drag.x = 7.0;
+            let mut pile = t;
+            pile.drag.x = -0.3 * (f64::from(k) - 2.5).powi(2);
+            vec![t, quiet, pile]
         };
         let write = |o: &mut Outputs, k: u32| {
             let t = f64::from(k) * 1e-3;
-            o.force_rows(t, &totals(k)).unwrap();
+            let totals = totals(k);
+            o.force_rows(t, &totals).unwrap();
+            let force = totals
+                .iter()
+                .fold(V3::zeros(), |a, m| a + m.drag + m.buoyancy);
+            o.coupling_row(&CouplingRow {
+                time_s: t,
+                sub_members: 3,
+                wet: 3,
+                drag: totals.iter().fold(V3::zeros(), |a, m| a + m.drag),
+                reaction_sent: -force,
+                reaction_applied: V3::repeat(f64::NAN),
+                force,
+            })
+            .unwrap();
             o.probe_row(t, &[f64::from(k).sqrt()]).unwrap();
             o.flush().unwrap();
         };
@@ -181,7 +216,11 @@ mod tests {
         write(&mut first, 3);
         drop(first);
         let mut resumed = Outputs::resume(&b, members, probes, &cursor).unwrap();
-        assert_eq!(resumed.force_history[0].len(), 3);
+        assert_eq!(resumed.total_fx.len(), 3);
+        assert_eq!(
+            resumed.peak_fx[1], 0.0,
+            "the member not written has no peak"
+        );
         (3..6).for_each(|k| write(&mut resumed, k));
         for f in ["forces.csv", "probes.csv", "coupling.csv"] {
             assert_eq!(
@@ -196,8 +235,23 @@ mod tests {
                 .map(|(t, v)| (t.to_bits(), v.to_bits()))
                 .collect()
         };
-        assert_eq!(bits(&straight.force_history), bits(&resumed.force_history));
+        assert_eq!(
+            bits(std::slice::from_ref(&straight.total_fx)),
+            bits(std::slice::from_ref(&resumed.total_fx))
+        );
+        // `quiet` has no rows, but its 7 N are in the total
+        let forces = std::fs::read_to_string(b.join("forces.csv")).unwrap();
+        assert!(!forces.contains("quiet"), "{forces}");
+        assert_eq!(forces.lines().count(), 1 + 2 * 6);
+        let first = totals(0)
+            .iter()
+            .fold(0.0, |a, m| a + m.drag.x + m.buoyancy.x);
+        assert_eq!(resumed.total_fx[0], (0.0, first));
+        let peaks = |o: &Outputs| o.peak_fx.iter().map(|p| p.to_bits()).collect::<Vec<_>>();
+        assert_eq!(peaks(&straight), peaks(&resumed));
         assert_eq!(bits(&straight.probe_history), bits(&resumed.probe_history));
+        // `pile` (peak 0.3 × 2.5² at k = 0) comes before `post` (0.5 at k = 5).
+        assert_eq!(resumed.plotted_members(), [2, 0]);
         let _ = std::fs::remove_dir_all(&base);
     }
 }

@@ -157,8 +157,11 @@ pub struct Summary {
     pub case_file: String,
     /// `--set` overrides as given.
     pub overrides: Vec<String>,
-    /// The exact case used (overrides applied).
+    /// The exact case used (overrides applied, member generators expanded: every generated
+    /// member is a `member` entry).
     pub case: serde_json::Value,
+    /// What each `[[member_array]]` and `[[frame]]` made: kind, name, key and member names.
+    pub generated_members: Vec<crate::case_file::GeneratorRecord>,
     /// Where C_D(α) came from.
     pub drag_coefficient: String,
     /// Probes compared with reference data (`[[output.reference]]`).

@@ -32,6 +32,8 @@ pub struct CoordinatorState {
     pub merged_toml: String,
     /// The `--set` overrides as given.
     pub overrides: Vec<String>,
+    /// What the member generators made (`merged_toml` holds their members as `[[member]]`).
+    pub generated: Vec<crate::case_file::GeneratorRecord>,
     /// Windows done.
     pub step: u64,
     /// The probe columns, fluid's first.
@@ -240,6 +242,7 @@ mod tests {
             case_path: "case.toml".into(),
             merged_toml: case.into(),
             overrides: Vec::new(),
+            generated: Vec::new(),
             step,
             probe_names: vec!["front_x_m".into()],
             ledger: LedgerState::default(),

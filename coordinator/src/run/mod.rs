@@ -183,6 +183,7 @@ pub fn run(loaded: &LoadedCase, specs: &[ParticipantSpec], options: &RunOptions)
         case_file: loaded.path.display().to_string(),
         overrides: loaded.overrides.clone(),
         case: case_to_json(&loaded.merged),
+        generated_members: loaded.generated.records.clone(),
         drag_coefficient: drag_source,
         references: ledger.references.clone(),
         warnings: ledger.warnings.clone(),

@@ -17,7 +17,7 @@ use crate::case_file::LoadedCase;
 use crate::coupling::hydrodynamics::V3;
 use crate::coupling::{CouplingModel, MemberTotals};
 use crate::output::summary::EventRecord;
-use crate::output::{CouplingRow, Outputs};
+use crate::output::{CouplingRow, MemberOutputs, Outputs};
 use crate::progress::Progress;
 
 /// What the handshake established.
@@ -194,21 +194,17 @@ impl<'a> Scheme<'a> {
                 })?;
         }
         *drag_source = model.drag_coefficient_source().to_string();
-        let member_names: Vec<String> = case.members.iter().map(|m| m.name.clone()).collect();
+        let members = MemberOutputs::of(case);
         let resume = options.resume.as_ref().map(|r| &r.state);
         let mut out = match resume {
-            None => Outputs::create(&options.out_dir, member_names, started.probe_names),
+            None => Outputs::create(&options.out_dir, members, started.probe_names),
             Some(r) => {
                 model.restore(&r.coupling);
-                Outputs::resume(
-                    &options.out_dir,
-                    member_names,
-                    started.probe_names,
-                    &r.outputs,
-                )
+                Outputs::resume(&options.out_dir, members, started.probe_names, &r.outputs)
             }
         }
         .map_err(Stop::coordinator)?;
+        out.describe_probes(&case.probes);
         for r in &case.output.references {
             // checked before the run started (`prepare`)
             if let Ok(points) = crate::output::reference::load(&loaded.dir, r) {
@@ -281,6 +277,7 @@ impl<'a> Scheme<'a> {
             case_path: loaded.path.display().to_string(),
             merged_toml: loaded.merged_toml.clone(),
             overrides: loaded.overrides.clone(),
+            generated: loaded.generated.records.clone(),
             step,
             probe_names,
             ledger: super::checkpoint::LedgerState::of(ledger),
@@ -735,6 +732,9 @@ fn coupling_row(time_s: f64, b: &Buffers, totals: &[MemberTotals], ledger: &Ledg
         drag: totals.iter().fold(V3::zeros(), |a, t| a + t.drag),
         reaction_sent: sum_reactions(&b.reactions),
         reaction_applied: applied_reaction(ledger).unwrap_or(V3::repeat(f64::NAN)),
+        force: totals
+            .iter()
+            .fold(V3::zeros(), |a, t| a + t.drag + t.buoyancy),
     }
 }
 

@@ -70,6 +70,9 @@ impl Problems {
 
 const TOL: f64 = 1e-9;
 
+/// Where the members a reference may name come from.
+const MADE: &str = " (neither written nor made by a [[member_array]] or [[frame]])";
+
 /// The tank with its keys, for messages about things outside it.
 fn the_tank(case: &Case) -> String {
     format!(
@@ -183,6 +186,25 @@ fn run_and_physics(case: &Case, p: &mut Problems) {
                 r.dt_s
             ),
         );
+    }
+    for (i, pattern) in case.output.forces_members.iter().enumerate() {
+        let key = format!("output.forces_members[{i}]");
+        if pattern.is_empty() || pattern.contains([',', '"', '\n', '\r']) {
+            p.add(key, format!("{pattern:?} cannot match a member name"));
+        } else if !case.members.is_empty()
+            && !case
+                .members
+                .iter()
+                .any(|m| protocol::case::glob_match(pattern, &m.name))
+        {
+            p.add(
+                key,
+                format!(
+                    "`{pattern}` matches no member, written or made by a [[member_array]] or \
+                     [[frame]] (`*` stands for any characters, `?` for one)"
+                ),
+            );
+        }
     }
     let keep = case.output.checkpoint_keep;
     if !(1..=1000).contains(&keep) {
@@ -344,6 +366,16 @@ fn structure(case: &Case, p: &mut Problems) {
                 format!("duplicate member name `{}`", m.name),
             );
         }
+        if m.name.is_empty() || m.name.contains([',', '"', '\n', '\r']) {
+            p.add(
+                format!("{key}.name"),
+                format!(
+                    "{:?} cannot name a member: a name is a cell of forces.csv (not empty, no \
+                     comma, quote or line break)",
+                    m.name
+                ),
+            );
+        }
         let ok = p.finite3(format!("{key}.start_m"), m.start_m)
             & p.finite3(format!("{key}.end_m"), m.end_m);
         if ok {
@@ -412,7 +444,7 @@ fn structure(case: &Case, p: &mut Problems) {
             if case.member_index(&l.member).is_none() {
                 p.add(
                     format!("{key}.member"),
-                    format!("no [[member]] named `{}`", l.member),
+                    format!("no [[member]] named `{}`{MADE}", l.member),
                 );
             }
             if !(0.0..=1.0).contains(&l.eta) {
@@ -527,7 +559,7 @@ fn probes(case: &Case, p: &mut Problems) {
                 if case.member_index(member).is_none() {
                     p.add(
                         format!("{key}.member"),
-                        format!("no [[member]] named `{member}`"),
+                        format!("no [[member]] named `{member}`{MADE}"),
                     );
                 }
                 if !(0.0..=1.0).contains(eta) {
@@ -541,7 +573,7 @@ fn probes(case: &Case, p: &mut Problems) {
                 if case.member_index(member).is_none() {
                     p.add(
                         format!("{key}.member"),
-                        format!("no [[member]] named `{member}`"),
+                        format!("no [[member]] named `{member}`{MADE}"),
                     );
                 }
             }

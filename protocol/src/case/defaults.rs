@@ -54,6 +54,11 @@ pub fn structure_solver() -> String {
 pub fn checkpoint_keep() -> u64 {
     2
 }
+/// Every member in `forces.csv`: `["*"]`.
+pub fn forces_members() -> Vec<String> {
+    vec!["*".to_string()]
+}
+
 /// `true`.
 pub fn yes() -> bool {
     true

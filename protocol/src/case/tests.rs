@@ -107,3 +107,28 @@ fn load_factor_history_is_piecewise_linear_and_held_outside() {
     assert!((load.factor_at(1.5) - 0.75).abs() < 1e-15);
     assert_eq!(load.factor_at(3.0), 0.5);
 }
+
+#[test]
+fn glob_patterns_match_names() {
+    for (pattern, name, expected) in [
+        ("*", "forest_r03_c07", true),
+        ("*", "", true),
+        ("forest_*", "forest_r03_c07", true),
+        ("forest_*", "portal_c1", false),
+        ("forest_r0?_c07", "forest_r03_c07", true),
+        ("forest_r0?_c07", "forest_r13_c07", false),
+        ("*_c07", "forest_r03_c07", true),
+        ("*_c07", "forest_r03_c071", false),
+        ("f*r*_c0*", "forest_r03_c07", true),
+        ("prism", "prism", true),
+        ("prism", "prism2", false),
+        ("pr?sm", "prsm", false),
+        ("a*b*c", "aXbYbZc", true),
+        ("a*b*c", "aXbYbZ", false),
+    ] {
+        assert_eq!(glob_match(pattern, name), expected, "{pattern} on {name}");
+    }
+    let case = Case::parse(&minimal()).unwrap();
+    assert_eq!(case.output.forces_members, ["*"]);
+    assert!(case.output.writes_forces_of("anything"));
+}
