@@ -39,6 +39,7 @@ fn setup(d: f64, pre: PreconditionerKind) -> FluidSetup {
             min_m: [0.0; 3],
             max_m: tank_max,
             faces: BoxFaces::default(),
+            periodic: [false; 3],
         },
         obstacles: vec![],
         polygons: vec![],

@@ -14,6 +14,7 @@ use crate::linalg3::{Sym3, axpy, norm2};
 use crate::neighbours::CellList;
 use crate::neighbours::grid::Grid;
 use crate::neighbours::lists::NeighbourLists;
+use crate::neighbours::periodic::Periodic;
 use crate::neighbours::verlet::VerletState;
 use crate::operators::OpContext;
 use crate::operators::collision;
@@ -109,18 +110,25 @@ impl Fluid {
         let t = &setup.tank;
         // Grid: the tank plus r_e; an open face gets room for splashes of SPLASH_ROOM tank
         // extents beyond it (a particle beyond that is an error: it left the domain).
-        let closed = t.faces.as_array();
+        // A periodic axis spans the period exactly: no margin, no splash room (its particles
+        // are wrapped into it after every position update).
+        let closed = t.closed_faces();
+        let periodic = Periodic::new(t.periodic, t.min_m, t.max_m);
         let mut gmin = [0.0; 3];
         let mut gmax = [0.0; 3];
         for k in 0..3 {
             let ext = t.max_m[k] - t.min_m[k];
             let room = SPLASH_ROOM * ext;
+            if periodic.axes[k] {
+                (gmin[k], gmax[k]) = (t.min_m[k], t.max_m[k]);
+                continue;
+            }
             gmin[k] = t.min_m[k] - re - if closed[2 * k] { 0.0 } else { room };
             gmax[k] = t.max_m[k] + re + if closed[2 * k + 1] { 0.0 } else { room };
         }
         // Cells of edge r_e + skin (the Verlet lists' radius, neighbours::verlet).
         let skin = prm.neighbour_skin_over_d * d;
-        let grid = Grid::new(gmin, gmax, re + skin);
+        let grid = Grid::new(gmin, gmax, re + skin, periodic);
         let walls = Walls::new(&setup, &grid);
         let mut generated = setup.generate_particles()?;
         // Disordered start (params.initial_jitter_over_d; ρ0_ref stays the lattice's).
@@ -131,6 +139,12 @@ impl Fluid {
             prm.initial_jitter_seed,
             &walls,
         )?;
+        // A jittered particle beyond a periodic face starts at the other side.
+        if periodic.any {
+            for p in &mut generated {
+                periodic.wrap(&mut p.x);
+            }
+        }
         let n = generated.len();
         let mut parts = Particles {
             x: generated.iter().map(|p| p.x).collect(),
@@ -378,6 +392,7 @@ impl Fluid {
         }
         let op = PpeOperator::new(&self.nb.row_ptr, &self.nb.col, &ws.ppe.val);
         if prm.preconditioner == PreconditionerKind::Multigrid {
+            ws.solver.multigrid.periodic = self.grid.periodic.any;
             ws.solver.multigrid.setup(
                 &op,
                 &ws.ppe.diag,
@@ -458,6 +473,7 @@ impl Fluid {
         // Position update (symplectic: new velocity) and the wall safety net.
         // A walled body receives what its faces' safety net takes from the water.
         let walls = &self.walls;
+        let periodic = self.grid.periodic;
         let mass = self.mass;
         // In fixed chunks, so that the bodies' sums do not depend on rayon's split
         // (`body_force::SUM_CHUNK`).
@@ -476,6 +492,9 @@ impl Fluid {
                     }
                     for c in 0..3 {
                         x[c] += dt * v[c];
+                    }
+                    if periodic.any {
+                        periodic.wrap(x);
                     }
                     let corr = walls.enforce_min_distance(x, v);
                     count += corr.acted as usize;
@@ -519,7 +538,10 @@ impl Fluid {
         times.rest_s += t0.elapsed().as_secs_f64();
 
         let t0 = Instant::now();
-        if self.verlet.needs_rebuild(&self.parts.x) {
+        if self
+            .verlet
+            .needs_rebuild_periodic(&self.parts.x, &self.grid.periodic)
+        {
             self.cells.rebuild(&self.grid, &mut self.parts);
             self.verlet.sorted(&self.parts.x);
         }
@@ -554,6 +576,10 @@ impl Fluid {
     /// open face ([`SPLASH_ROOM`]).
     fn in_domain(&self, x: [f64; 3]) -> bool {
         (0..3).all(|k| {
+            if self.grid.periodic.axes[k] {
+                // Wrapped after every position update.
+                return true;
+            }
             let room = SPLASH_ROOM * (self.tank_max[k] - self.tank_min[k]);
             let lo = self.tank_min[k]
                 - if self.tank_closed[2 * k] {
@@ -753,6 +779,10 @@ mod wall_tests;
 #[cfg(test)]
 #[path = "tests/simd.rs"]
 mod simd_tests;
+
+#[cfg(test)]
+#[path = "tests/periodic.rs"]
+mod periodic_tests;
 
 #[cfg(test)]
 #[path = "tests/checkpoint.rs"]

@@ -66,6 +66,11 @@ fn setup_of(case: &Case) -> Result<FluidSetup, CheckError> {
                 z_max: !case.tank.open_top,
                 ..BoxFaces::default()
             },
+            periodic: [
+                case.tank.periodic.iter().any(|a| a == "x"),
+                case.tank.periodic.iter().any(|a| a == "y"),
+                false,
+            ],
         },
         obstacles: case
             .obstacles

@@ -150,6 +150,29 @@ impl Fluid {
 
     /// Fluid particles within r_e of `c` (not behind a thin wall), with weight V W.
     fn for_each_reaction_target(&self, c: [f64; 3], re2: f64, mut f: impl FnMut(usize, f64)) {
+        if self.grid.periodic.any {
+            // Across the seam: the minimum-image distances (sampling.rs).
+            let per = &self.grid.periodic;
+            let mut c = c;
+            per.wrap(&mut c);
+            let cell = self.grid.cell_of(c);
+            let check_block = self.walls.cell_has_blockers(cell);
+            let xs = &self.parts.x;
+            self.for_each_run_periodic(c, |a, b| {
+                for j in a..b {
+                    if self.parts.kind[j] != ParticleKind::Fluid {
+                        continue;
+                    }
+                    let rel = per.min_image(sub(c, xs[j]));
+                    let r2 = norm2(rel);
+                    if r2 >= re2 || (check_block && self.walls.blocked(cell, c, sub(c, rel))) {
+                        continue;
+                    }
+                    f(j, self.volume * self.kernel.w(r2.sqrt()));
+                }
+            });
+            return;
+        }
         let cell = self.grid.cell_of(c);
         let check_block = self.walls.cell_has_blockers(cell);
         let xs = &self.parts.x;

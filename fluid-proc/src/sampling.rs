@@ -89,12 +89,69 @@ impl Fluid {
     /// that no particle is within r_e of it (the kernel support is open: r < r_e).
     fn clearly_outside(&self, x: [f64; 3]) -> bool {
         let b = &self.sample_bounds;
-        (0..3).any(|k| x[k] <= b.min[k] - self.re || x[k] >= b.max[k] + self.re)
+        // Not along a periodic axis: the particles across the seam are near.
+        (0..3).any(|k| {
+            !self.grid.periodic.axes[k]
+                && (x[k] <= b.min[k] - self.re || x[k] >= b.max[k] + self.re)
+        })
+    }
+
+    /// Visits the particle index ranges of the cells around `x` and, with a periodic axis,
+    /// around its shifted points x + S near the other side ([`crate::neighbours::periodic::Periodic::for_each_shift`],
+    /// within a cell edge r_e + skin of a face: a particle wrapped since the cells were sorted
+    /// is still in the cell at the other end). The cell sets are disjoint (a period holds at
+    /// least four cells), so each particle is visited once; its displacement from `x` is the
+    /// minimum image.
+    pub(crate) fn for_each_run_periodic(&self, x: [f64; 3], mut f: impl FnMut(usize, usize)) {
+        self.cells
+            .for_each_run(&self.grid, self.grid.coords(x), &mut f);
+        let reach = self.re + self.verlet.skin;
+        self.grid.periodic.for_each_shift(x, reach, |s| {
+            let xs = [x[0] + s[0], x[1] + s[1], x[2] + s[2]];
+            self.cells
+                .for_each_run(&self.grid, self.grid.coords(xs), &mut f);
+        });
+    }
+
+    /// [`Fluid::for_each_support`] with periodic axes: `x` wrapped into the period, the
+    /// neighbours at their minimum-image displacement, the wall images of their shifted
+    /// positions.
+    fn for_each_support_periodic(
+        &self,
+        mut x: [f64; 3],
+        mut f: impl FnMut(usize, [f64; 3], Option<u8>),
+    ) {
+        let per = &self.grid.periodic;
+        per.wrap(&mut x);
+        let re2 = self.re * self.re;
+        let cell = self.grid.cell_of(x);
+        let check_block = self.walls.cell_has_blockers(cell);
+        let near = self.walls.near_planes(cell, x);
+        let xs = &self.parts.x;
+        self.for_each_run_periodic(x, |a, b| {
+            for j in a..b {
+                let rel = per.min_image(sub(x, xs[j]));
+                let xj = sub(x, rel);
+                if norm2(rel) >= re2 || (check_block && self.walls.blocked(cell, x, xj)) {
+                    continue;
+                }
+                f(j, rel, None);
+                if !near.is_empty() {
+                    self.walls
+                        .for_each_image(x, &near, xj, &self.parts.near[j], |m, r, _| {
+                            f(j, r, Some(m))
+                        });
+                }
+            }
+        });
     }
 
     /// Visits the real particles (not blocked by thin walls) and their wall images within r_e
     /// of `x`: `f(j, rel, image_mask)` with rel = x − x_j (or x − x_j' for an image).
     fn for_each_support(&self, x: [f64; 3], mut f: impl FnMut(usize, [f64; 3], Option<u8>)) {
+        if self.grid.periodic.any {
+            return self.for_each_support_periodic(x, f);
+        }
         let re2 = self.re * self.re;
         let cell = self.grid.cell_of(x);
         let check_block = self.walls.cell_has_blockers(cell);
@@ -128,6 +185,8 @@ impl Fluid {
         }
         let k = &self.kernel;
         let vol = self.volume;
+        let mut x = x;
+        self.grid.periodic.wrap(&mut x);
         let cell = self.grid.cell_of(x);
         let near = self.walls.near_planes(cell, x);
         let mut s = 0.0;
@@ -189,6 +248,8 @@ impl Fluid {
     }
 
     fn shepard_pressure(&self, point: [f64; 3], water_only: bool) -> f64 {
+        let mut point = point;
+        self.grid.periodic.wrap(&mut point);
         if self.clearly_outside(point) {
             return 0.0;
         }
@@ -204,9 +265,15 @@ impl Fluid {
             let p = match mask {
                 None => self.parts.p[j],
                 Some(_) => {
-                    // x_j' = point − rel.
+                    // x_j' = point − rel; the unreflected x_j at its minimum image.
                     let img = sub(point, rel);
-                    let shift = sub(img, self.parts.x[j]);
+                    let per = &self.grid.periodic;
+                    let xj = if per.any {
+                        sub(point, per.min_image(sub(point, self.parts.x[j])))
+                    } else {
+                        self.parts.x[j]
+                    };
+                    let shift = sub(img, xj);
                     self.parts.p[j]
                         + self.rho0
                             * (self.gravity[0] * shift[0]

@@ -57,6 +57,26 @@ pub struct BoxWalls {
     /// Which faces are walls (open faces let particles leave; an open top is usual).
     #[serde(default)]
     pub faces: BoxFaces,
+    /// Periodic axes [x, y, z] (z must be false): such an axis has no walls on its two faces,
+    /// whatever `faces` says; a particle leaving through one comes back through the other, and
+    /// the particles near one face see those near the other (docs/isph.md, "Periodic sides").
+    #[serde(default)]
+    pub periodic: [bool; 3],
+}
+
+impl BoxWalls {
+    /// Closed flags in the order of [`BoxFaces::as_array`], with the faces of the periodic
+    /// axes open.
+    pub fn closed_faces(&self) -> [bool; 6] {
+        let mut c = self.faces.as_array();
+        for k in 0..3 {
+            if self.periodic[k] {
+                c[2 * k] = false;
+                c[2 * k + 1] = false;
+            }
+        }
+        c
+    }
 }
 
 /// A solid axis-aligned box inside the tank; its six faces are walls (fluid outside).
@@ -273,8 +293,69 @@ impl FluidSetup {
                 "must be at least 2 d wide",
             ));
         }
-        let _ = re;
         let eps = 1e-9 * d;
+        if t.periodic[2] {
+            return Err(invalid(
+                "tank.periodic",
+                "z",
+                "only x and y may be periodic",
+            ));
+        }
+        let skin = self.params.neighbour_skin_over_d * d;
+        for k in (0..2).filter(|&k| t.periodic[k]) {
+            let l = t.max_m[k] - t.min_m[k];
+            let axis = ["x", "y"][k];
+            // Four cells of the search radius: the pairs found directly and across the seam
+            // are then distinct, and so are the cells the two searches visit.
+            if l < 4.0 * (re + skin) {
+                return Err(invalid(
+                    "tank.periodic",
+                    axis,
+                    &format!(
+                        "the period {l} m must be at least 4 (r_e + skin) = {} m",
+                        4.0 * (re + skin)
+                    ),
+                ));
+            }
+            // The lattice must tile the period, or the seam is a gap or an overlap.
+            if ((l / d).round() - l / d).abs() > 1e-6 {
+                return Err(invalid(
+                    "tank.periodic",
+                    axis,
+                    &format!("the period {l} m must be a whole number of particle diameters"),
+                ));
+            }
+            // Walls near a periodic face would have no counterpart at the other side (the
+            // images of the shifted neighbours use the walls of the unshifted ones).
+            let near_face = |min: [f64; 3], max: [f64; 3]| {
+                min[k] < t.min_m[k] + re + skin || max[k] > t.max_m[k] - re - skin
+            };
+            for (i, o) in self.obstacles.iter().enumerate() {
+                if near_face(o.min_m, o.max_m) {
+                    return Err(invalid(
+                        &format!("obstacles[{i}]"),
+                        (o.min_m, o.max_m),
+                        &format!("must stay r_e + skin clear of the periodic {axis} faces"),
+                    ));
+                }
+            }
+            for (i, b) in self.resolved_bodies.iter().enumerate() {
+                if near_face(b.min_m, b.max_m) {
+                    return Err(invalid(
+                        &format!("resolved_bodies[{i}]"),
+                        (b.min_m, b.max_m),
+                        &format!("must stay r_e + skin clear of the periodic {axis} faces"),
+                    ));
+                }
+            }
+            if !self.polygons.is_empty() {
+                return Err(invalid(
+                    "polygons",
+                    self.polygons.len(),
+                    "wall polygons are not supported with a periodic axis",
+                ));
+            }
+        }
         let in_tank = |min: [f64; 3], max: [f64; 3]| {
             (0..3).all(|k| min[k] >= t.min_m[k] - eps && max[k] <= t.max_m[k] + eps)
         };

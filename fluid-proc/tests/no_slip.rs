@@ -70,6 +70,7 @@ fn falling_column(duct: Duct, slip_ratio: f64) -> FluidSetup {
                 z_max: false,
                 ..BoxFaces::default()
             },
+            periodic: [false; 3],
         },
         obstacles: vec![],
         polygons: vec![],

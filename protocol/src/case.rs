@@ -119,6 +119,10 @@ pub struct Tank {
     /// Whether the top face (z = max) has no wall.
     #[serde(default = "defaults::yes")]
     pub open_top: bool,
+    /// Periodic axes, `"x"` and/or `"y"` (default none): such an axis has no walls on its two
+    /// faces, and what leaves through one comes back through the other (docs/case-format.md).
+    #[serde(default)]
+    pub periodic: Vec<String>,
 }
 
 /// `[[obstacle]]`: a solid box inside the tank.

@@ -286,6 +286,13 @@ impl CouplingModel {
         };
         let mut closed = [true; 6];
         closed[5] = !self.tank.open_top;
+        // A periodic axis has no walls (members stay r_e clear of its faces, validate.rs).
+        for (k, a) in ["x", "y"].iter().enumerate() {
+            if self.tank.periodic.iter().any(|p| p == a) {
+                closed[2 * k] = false;
+                closed[2 * k + 1] = false;
+            }
+        }
         self.self_induced = Some(SelfInduction::new(
             kernel,
             self.force.density,

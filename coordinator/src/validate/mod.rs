@@ -102,6 +102,7 @@ pub fn validate(case: &Case, file: &str) -> Vec<CaseError> {
     };
     run_and_physics(case, &mut p);
     tank_and_obstacles(case, &mut p);
+    periodic(case, &mut p);
     fluid(case, &mut p);
     structure(case, &mut p);
     coupling(case, &mut p);
@@ -239,6 +240,80 @@ fn tank_and_obstacles(case: &Case, p: &mut Problems) {
             case,
             &format!("obstacle `{}`", o.name),
         );
+    }
+}
+
+/// `tank.periodic`: axes "x" and "y" only, each once; nothing solid (obstacle, resolved body,
+/// member) within r_e = 2.4 d of a periodic face (there is no wall there, and the fluid's wall
+/// images of the shifted neighbours assume none near the seam; the fluid library also checks
+/// its exact r_e + skin, the period against the search radius and that the period is a whole
+/// number of particle diameters). Water blocks need not span the period.
+fn periodic(case: &Case, p: &mut Problems) {
+    let mut axes = [false; 3];
+    for (i, a) in case.tank.periodic.iter().enumerate() {
+        let key = format!("tank.periodic[{i}]");
+        let k = match a.as_str() {
+            "x" => 0,
+            "y" => 1,
+            "z" => {
+                p.add(
+                    key,
+                    "z cannot be periodic (gravity acts along it): use \"x\" or \"y\"",
+                );
+                continue;
+            }
+            other => {
+                p.add(key, format!("unknown axis `{other}`: use \"x\" or \"y\""));
+                continue;
+            }
+        };
+        if axes[k] {
+            p.add(key, format!("axis `{a}` is repeated"));
+        }
+        axes[k] = true;
+    }
+    if !axes.iter().any(|a| *a) {
+        return;
+    }
+    let re = case
+        .fluid
+        .as_ref()
+        .map_or(0.0, |f| 2.4 * f.particle_diameter_m.max(0.0));
+    let (lo, hi) = (case.tank.min_m, case.tank.max_m);
+    let clear = |min: f64, max: f64, k: usize| min >= lo[k] + re && max <= hi[k] - re;
+    let axis_name = |k: usize| ["x", "y"][k];
+    for k in (0..2).filter(|&k| axes[k]) {
+        let why = |what: String| {
+            format!(
+                "{what} reaches within r_e = 2.4 d = {} m of a periodic {} face of the tank",
+                limits::num(re),
+                axis_name(k)
+            )
+        };
+        for (i, o) in case.obstacles.iter().enumerate() {
+            if !clear(o.min_m[k], o.max_m[k], k) {
+                p.add(
+                    format!("obstacle[{i}]"),
+                    why(format!("obstacle `{}`", o.name)),
+                );
+            }
+        }
+        if let Some(f) = &case.fluid {
+            for (i, b) in f.resolved_bodies.iter().enumerate() {
+                if !clear(b.min_m[k], b.max_m[k], k) {
+                    p.add(
+                        format!("fluid.resolved_body[{i}]"),
+                        why(format!("resolved body `{}`", b.name)),
+                    );
+                }
+            }
+        }
+        for (i, m) in case.members.iter().enumerate() {
+            let (a, b) = (m.start_m[k].min(m.end_m[k]), m.start_m[k].max(m.end_m[k]));
+            if !clear(a, b, k) {
+                p.add(format!("member[{i}]"), why(format!("member `{}`", m.name)));
+            }
+        }
     }
 }
 
@@ -623,6 +698,34 @@ mod tests {
 
     fn problems(edit: impl Fn(&str) -> String) -> Vec<CaseError> {
         validate(&Case::parse(&edit(&ok())).unwrap(), "case.toml")
+    }
+
+    /// `tank.periodic`: the axes and what may stand near a periodic face.
+    #[test]
+    fn periodic_axes_and_what_crosses_their_faces() {
+        let with = |axes: &str| {
+            problems(|s| s.replace("[tank]", &format!("[tank]\nperiodic = {axes}")))
+                .into_iter()
+                .map(|e| e.key)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(with("[\"x\"]"), Vec::<String>::new());
+        assert_eq!(with("[\"z\"]"), vec!["tank.periodic[0]"]);
+        assert_eq!(with("[\"x\", \"w\"]"), vec!["tank.periodic[1]"]);
+        assert_eq!(with("[\"x\", \"x\"]"), vec!["tank.periodic[1]"]);
+        // The member at y = 0.25 of a 0.5 m wide tank is 0.25 m from the y faces, more than
+        // r_e = 0.024 m: fine; moved to y = 0.01 it is refused.
+        assert_eq!(with("[\"x\", \"y\"]"), Vec::<String>::new());
+        let near = problems(|s| {
+            s.replace("[tank]", "[tank]\nperiodic = [\"y\"]")
+                .replace("[0.7, 0.25, 0.0]", "[0.7, 0.01, 0.0]")
+                .replace("[0.7, 0.25, 0.3]", "[0.7, 0.01, 0.3]")
+        });
+        assert_eq!(
+            near.iter().map(|e| e.key.as_str()).collect::<Vec<_>>(),
+            vec!["member[0]"],
+            "{near:?}"
+        );
     }
 
     #[test]

@@ -1,18 +1,27 @@
 //! Uniform background grid of cells of edge ≥ r_e (the cell list of the neighbour search).
 
+use super::periodic::Periodic;
+
 /// Axis-aligned grid; points outside are clamped into the boundary cells, which keeps the
-/// 27-cell search exact (clamping is monotone and non-expansive).
+/// 27-cell search exact (clamping is monotone and non-expansive). Along a periodic axis the
+/// grid spans the period exactly, with cells of edge period/⌊period/cell_min⌋ ≥ cell_min (the
+/// other axes keep cell_min exactly), so that the cells tile it and a cell's neighbour across
+/// the seam is the cell at the other end (the multigrid's stencils wrap so).
 #[derive(Debug, Clone)]
 pub(crate) struct Grid {
     pub origin: [f64; 3],
-    pub cell: f64,
-    inv_cell: f64,
+    /// Cell edge per axis, m.
+    pub cell: [f64; 3],
+    inv_cell: [f64; 3],
     pub dims: [usize; 3],
+    /// The periodic axes (none in a closed scene).
+    pub periodic: Periodic,
 }
 
 impl Grid {
-    /// Grid covering [min, max] with cells of edge ≥ `cell_min`.
-    pub fn new(min: [f64; 3], max: [f64; 3], cell_min: f64) -> Grid {
+    /// Grid covering [min, max] with cells of edge ≥ `cell_min`; along a periodic axis of
+    /// `periodic`, [min, max] must be the period and the cells tile it.
+    pub fn new(min: [f64; 3], max: [f64; 3], cell_min: f64, periodic: Periodic) -> Grid {
         let mut dims = [1usize; 3];
         for k in 0..3 {
             dims[k] = (((max[k] - min[k]) / cell_min).floor() as usize).max(1);
@@ -25,11 +34,19 @@ impl Grid {
                 dims[k] += 1;
             }
         }
+        let mut cell = [cell_min; 3];
+        for k in 0..3 {
+            if periodic.axes[k] {
+                dims[k] = (((max[k] - min[k]) / cell_min).floor() as usize).max(1);
+                cell[k] = (max[k] - min[k]) / dims[k] as f64;
+            }
+        }
         Grid {
             origin: min,
-            cell: cell_min,
-            inv_cell: 1.0 / cell_min,
+            cell,
+            inv_cell: cell.map(|c| 1.0 / c),
             dims,
+            periodic,
         }
     }
 
@@ -43,7 +60,7 @@ impl Grid {
     pub fn coords(&self, x: [f64; 3]) -> [usize; 3] {
         let mut c = [0usize; 3];
         for k in 0..3 {
-            let f = ((x[k] - self.origin[k]) * self.inv_cell).floor();
+            let f = ((x[k] - self.origin[k]) * self.inv_cell[k]).floor();
             c[k] = if f <= 0.0 {
                 0
             } else {
@@ -68,9 +85,9 @@ impl Grid {
     /// Centre of the cell with coordinates `c`.
     pub fn centre(&self, c: [usize; 3]) -> [f64; 3] {
         [
-            self.origin[0] + (c[0] as f64 + 0.5) * self.cell,
-            self.origin[1] + (c[1] as f64 + 0.5) * self.cell,
-            self.origin[2] + (c[2] as f64 + 0.5) * self.cell,
+            self.origin[0] + (c[0] as f64 + 0.5) * self.cell[0],
+            self.origin[1] + (c[1] as f64 + 0.5) * self.cell[1],
+            self.origin[2] + (c[2] as f64 + 0.5) * self.cell[2],
         ]
     }
 

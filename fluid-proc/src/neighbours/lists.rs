@@ -170,6 +170,36 @@ fn keep_run_within(
     unsafe { out.set_len(out.len() + kept) };
 }
 
+/// The wall images of neighbour j (at `xj`, its position or its shifted copy across a
+/// periodic seam) seen from the particle at `xi`, appended to `img` with `slot` (row-local).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn push_images(
+    img: &mut Vec<ImageEntry>,
+    walls: &Walls,
+    parts: &Particles,
+    gravity: [f64; 3],
+    slot: u32,
+    xi: [f64; 3],
+    ni: &crate::walls::NearPlanes,
+    xj: [f64; 3],
+    j: usize,
+) {
+    let weightless = parts.kind[j] != ParticleKind::Fluid;
+    walls.for_each_image(xi, ni, xj, &parts.near[j], |mask, rel, im| {
+        img.push(ImageEntry {
+            slot,
+            mask,
+            rel,
+            gshift: if weightless {
+                0.0
+            } else {
+                dot(gravity, sub(im, xj))
+            },
+        });
+    });
+}
+
 impl NeighbourLists {
     /// Range of row i in `col`.
     #[inline(always)]
@@ -245,6 +275,9 @@ impl NeighbourLists {
         let cols = &self.cols;
         let near = &parts.near;
         let (cand_ptr, cand_col) = (&self.cand_ptr, &self.cand_col);
+        // Periodic sides (`super::periodic`): the paths below that handle them are taken per
+        // row on this flag only, so a closed scene runs the loops it always ran.
+        let per = grid.periodic;
         self.blocks.par_iter_mut().enumerate().for_each(|(b, buf)| {
             simd::run(
                 #[inline(always)]
@@ -261,7 +294,13 @@ impl NeighbourLists {
                         let check_block = walls.cell_has_blockers(cell);
                         let start = buf.col.len();
                         let mut self_local = u32::MAX;
-                        if from_candidates {
+                        if from_candidates && per.any {
+                            // The candidates across the seam at their minimum image.
+                            let (r0, r1) = (cand_ptr[i] as usize, cand_ptr[i + 1] as usize);
+                            keep_within(&mut buf.col, &cand_col[r0..r1], |j| {
+                                norm2(per.min_image(sub(xi, x[j as usize]))) < re2
+                            });
+                        } else if from_candidates {
                             // Thin-wall blocking was tested when the candidates were searched.
                             let (r0, r1) = (cand_ptr[i] as usize, cand_ptr[i + 1] as usize);
                             keep_within(&mut buf.col, &cand_col[r0..r1], |j| {
@@ -283,6 +322,33 @@ impl NeighbourLists {
                                 keep_run_within(&mut buf.col, cols, a, bnd, xi, re2);
                             });
                         }
+                        if per.any && !from_candidates {
+                            // The pairs across the seam: the cells around the shifted points
+                            // x_i + S (distinct from the direct ones: the period is at least
+                            // four cells), then the row sorted again.
+                            let mut shifted = false;
+                            per.for_each_shift(xi, radius, |sh| {
+                                shifted = true;
+                                let xs = [xi[0] + sh[0], xi[1] + sh[1], xi[2] + sh[2]];
+                                cells.for_each_run_within(grid, xs, radius, |a, bnd| {
+                                    if check_block {
+                                        for (j, xj) in x[a..bnd].iter().enumerate() {
+                                            let xj_here = sub(*xj, sh);
+                                            if norm2(sub(xs, *xj)) < re2
+                                                && !walls.blocked(cell, xi, xj_here)
+                                            {
+                                                buf.col.push((a + j) as u32);
+                                            }
+                                        }
+                                    } else {
+                                        keep_run_within(&mut buf.col, cols, a, bnd, xs, re2);
+                                    }
+                                });
+                            });
+                            if shifted {
+                                buf.col[start..].sort_unstable();
+                            }
+                        }
                         // Rows are increasing (cells in index order, runs contiguous; the
                         // candidates were searched so), and i is within its own radius.
                         if let Ok(k) = buf.col[start..].binary_search(&(i as u32)) {
@@ -292,7 +358,53 @@ impl NeighbourLists {
                         buf.self_local.push(self_local);
                         let img_start = buf.img.len();
                         let ni = &near[i];
-                        if images && !ni.is_empty() {
+                        if images && per.any {
+                            for k in start..buf.col.len() {
+                                let j = buf.col[k] as usize;
+                                let rel = sub(xi, x[j]);
+                                let short = per.min_image(rel);
+                                if short == rel {
+                                    if !ni.is_empty() {
+                                        push_images(
+                                            &mut buf.img,
+                                            walls,
+                                            parts,
+                                            gravity,
+                                            (k - start) as u32,
+                                            xi,
+                                            ni,
+                                            x[j],
+                                            j,
+                                        );
+                                    }
+                                    continue;
+                                }
+                                // Across the seam: the real pair is far (it contributes 0
+                                // through the compact support); its shifted copy
+                                // x_j' = x_i − short is a translation image (mask 0, no
+                                // reflection, no hydrostatic step), and so are the wall images
+                                // of x_j' (the walls are invariant along a periodic axis).
+                                buf.img.push(ImageEntry {
+                                    slot: (k - start) as u32,
+                                    mask: 0,
+                                    rel: short,
+                                    gshift: 0.0,
+                                });
+                                if !ni.is_empty() {
+                                    push_images(
+                                        &mut buf.img,
+                                        walls,
+                                        parts,
+                                        gravity,
+                                        (k - start) as u32,
+                                        xi,
+                                        ni,
+                                        sub(xi, short),
+                                        j,
+                                    );
+                                }
+                            }
+                        } else if images && !ni.is_empty() {
                             for k in start..buf.col.len() {
                                 let j = buf.col[k] as usize;
                                 let xj = x[j];

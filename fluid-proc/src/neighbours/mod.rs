@@ -4,6 +4,7 @@
 
 pub(crate) mod grid;
 pub(crate) mod lists;
+pub(crate) mod periodic;
 pub(crate) mod verlet;
 
 use rayon::prelude::*;
@@ -111,11 +112,11 @@ impl CellList {
         // Distance from x to the face between its cell and the neighbour run, per axis
         // (0 for its own row); never negative.
         let gap = |k: usize, n: usize| -> f64 {
-            let lo = grid.origin[k] + c[k] as f64 * grid.cell;
+            let lo = grid.origin[k] + c[k] as f64 * grid.cell[k];
             if n < c[k] {
                 (x[k] - lo).max(0.0)
             } else if n > c[k] {
-                (lo + grid.cell - x[k]).max(0.0)
+                (lo + grid.cell[k] - x[k]).max(0.0)
             } else {
                 0.0
             }

@@ -12,6 +12,7 @@
 
 use rayon::prelude::*;
 
+use super::periodic::Periodic;
 use crate::linalg3::{norm2, sub};
 
 /// Reference positions of the last build and whether the next build must search.
@@ -49,6 +50,20 @@ impl VerletState {
     /// skin, else when a particle has moved more than skin/2 since the last build.
     pub fn needs_rebuild(&self, x: &[[f64; 3]]) -> bool {
         self.skin == 0.0 || moved_beyond(x, &self.x_ref, 0.5 * self.skin)
+    }
+
+    /// [`VerletState::needs_rebuild`] with periodic axes: a particle wrapped across the seam
+    /// has moved by the minimum image of its displacement, not by a period.
+    pub fn needs_rebuild_periodic(&self, x: &[[f64; 3]], per: &Periodic) -> bool {
+        if !per.any {
+            return self.needs_rebuild(x);
+        }
+        let h2 = 0.25 * self.skin * self.skin;
+        self.skin == 0.0
+            || x.len() != self.x_ref.len()
+            || x.par_iter()
+                .zip(self.x_ref.par_iter())
+                .any(|(a, b)| norm2(per.min_image(sub(*a, *b))) > h2)
     }
 
     /// The particles were just sorted into the cells at positions `x`: the next build searches.

@@ -97,11 +97,40 @@ pub(crate) struct Multigrid {
     sweeps: usize,
     cycle: MultigridCycle,
     work: Mutex<Work>,
+    /// Periodic sides (docs/isph.md, "Periodic sides"): the cells tile the periodic axes and a
+    /// coupling across the seam joins the cells at the two ends, whose grid-index difference is
+    /// not one of the 27 of the look-up table; the stencil index is then taken from the
+    /// wrapped coordinate differences ([`wrapped`]). Set by the caller before `setup`.
+    pub periodic: bool,
 }
 
 #[inline(always)]
 fn stencil_index(d: [i64; 3]) -> usize {
     ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1)) as usize
+}
+
+/// A coordinate difference of two neighbouring cells on a grid of `n` cells along the axis,
+/// brought into −1..=1 across a periodic seam (unchanged when it is already there: always
+/// on a closed axis, so the stencils of a closed scene are those without periodic sides).
+#[inline(always)]
+fn wrapped(d: i64, n: usize) -> i64 {
+    if d > 1 {
+        d - n as i64
+    } else if d < -1 {
+        d + n as i64
+    } else {
+        d
+    }
+}
+
+/// The stencil index of the coupling of cell `g` to cell `gj` on a grid of `dims`, across
+/// the periodic seams too.
+#[inline]
+fn wrapped_stencil(g: usize, gj: usize, dims: [usize; 3]) -> usize {
+    let (a, b) = (coords(g, dims), coords(gj, dims));
+    stencil_index(std::array::from_fn(|k| {
+        wrapped(b[k] as i64 - a[k] as i64, dims[k])
+    }))
 }
 
 #[inline(always)]
@@ -214,9 +243,9 @@ impl Level {
                     let q = parent[j as usize];
                     let qc = coords(pcells[q as usize] as usize, pd);
                     let s = stencil_index([
-                        qc[0] as i64 - pc[0] as i64,
-                        qc[1] as i64 - pc[1] as i64,
-                        qc[2] as i64 - pc[2] as i64,
+                        wrapped(qc[0] as i64 - pc[0] as i64, pd[0]),
+                        wrapped(qc[1] as i64 - pc[1] as i64, pd[1]),
+                        wrapped(qc[2] as i64 - pc[2] as i64, pd[2]),
                     ]);
                     ap[s] += v;
                     np_[s] = q;
@@ -343,6 +372,7 @@ impl Multigrid {
             let lut = &self.lut;
             let off = self.lut_off as i64;
             let start = &self.cell_start;
+            let periodic = self.periodic;
             let l1 = &mut self.levels[0];
             let m = l1.n();
             l1.a.clear();
@@ -368,7 +398,11 @@ impl Multigrid {
                         while k < b {
                             let gj = cell_of[col[k] as usize] as usize;
                             let end = start[gj + 1];
-                            let s = lut[(gj as i64 - g as i64 + off) as usize] as usize;
+                            let s = if periodic {
+                                wrapped_stencil(g, gj, dims)
+                            } else {
+                                lut[(gj as i64 - g as i64 + off) as usize] as usize
+                            };
                             let mut run = ac[s];
                             let mut kept = false;
                             while k < b && col[k] < end {

@@ -25,6 +25,7 @@ pub(crate) fn water_in_tank(
             min_m: [0.0; 3],
             max_m: tank_max_m,
             faces: BoxFaces::default(),
+            periodic: [false; 3],
         },
         obstacles: vec![],
         polygons: vec![],

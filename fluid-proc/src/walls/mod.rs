@@ -100,7 +100,7 @@ impl Walls {
         let d = setup.particle_diameter_m;
         let re = setup.params.influence_radius_over_d * d;
         let t = &setup.tank;
-        let closed = t.faces.as_array();
+        let closed = t.closed_faces();
         let mut faces = Vec::new();
         for (k, &is_closed) in closed.iter().enumerate() {
             if !is_closed {
@@ -194,7 +194,7 @@ impl Walls {
     }
 
     fn build_cell_candidates(&mut self, grid: &Grid) {
-        let half_diag = 0.5 * 3f64.sqrt() * grid.cell;
+        let half_diag = 0.5 * 3f64.sqrt() * grid.cell.iter().fold(0.0, |a: f64, &c| a.max(c));
         let reach = self.re + half_diag + self.half_skin + 1e-12;
         self.cell_face_ptr = vec![0];
         self.cell_block_ptr = vec![0];

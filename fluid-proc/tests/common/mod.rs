@@ -29,6 +29,7 @@ pub fn scene(d: f64, tank: [f64; 3], water: WaterBlock, params: IsphParams) -> F
             min_m: [0.0; 3],
             max_m: tank,
             faces: BoxFaces::default(),
+            periodic: [false; 3],
         },
         obstacles: vec![],
         polygons: vec![],
