@@ -363,33 +363,23 @@ impl NeighbourLists {
                                 let j = buf.col[k] as usize;
                                 let rel = sub(xi, x[j]);
                                 let short = per.min_image(rel);
-                                if short == rel {
-                                    if !ni.is_empty() {
-                                        push_images(
-                                            &mut buf.img,
-                                            walls,
-                                            parts,
-                                            gravity,
-                                            (k - start) as u32,
-                                            xi,
-                                            ni,
-                                            x[j],
-                                            j,
-                                        );
-                                    }
-                                    continue;
-                                }
-                                // Across the seam: the real pair is far (it contributes 0
-                                // through the compact support); its shifted copy
-                                // x_j' = x_i − short is a translation image (mask 0, no
-                                // reflection, no hydrostatic step), and so are the wall images
-                                // of x_j' (the walls are invariant along a periodic axis).
-                                buf.img.push(ImageEntry {
-                                    slot: (k - start) as u32,
-                                    mask: 0,
-                                    rel: short,
-                                    gshift: 0.0,
-                                });
+                                let xj = if short == rel {
+                                    x[j]
+                                } else {
+                                    // Across the seam: the real pair is far (it contributes 0
+                                    // through the compact support); its shifted copy
+                                    // x_j' = x_i − short is a translation image (mask 0, no
+                                    // reflection, no hydrostatic step), and so are the wall
+                                    // images of x_j' (the walls are invariant along a periodic
+                                    // axis).
+                                    buf.img.push(ImageEntry {
+                                        slot: (k - start) as u32,
+                                        mask: 0,
+                                        rel: short,
+                                        gshift: 0.0,
+                                    });
+                                    sub(xi, short)
+                                };
                                 if !ni.is_empty() {
                                     push_images(
                                         &mut buf.img,
@@ -399,7 +389,7 @@ impl NeighbourLists {
                                         (k - start) as u32,
                                         xi,
                                         ni,
-                                        sub(xi, short),
+                                        xj,
                                         j,
                                     );
                                 }
