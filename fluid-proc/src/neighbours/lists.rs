@@ -172,8 +172,13 @@ fn keep_run_within(
 
 /// The wall images of neighbour j (at `xj`, its position or its shifted copy across a
 /// periodic seam) seen from the particle at `xi`, appended to `img` with `slot` (row-local).
+///
+/// A resolved body is clamped to the walls it touches: they carry its weight mechanically, not
+/// through a pressure, so the mirror continuation of a solid particle's pressure has no
+/// hydrostatic step (a fluid image has one, fluid-isph.md §4.3). With the step a dry prism
+/// standing on the floor read the floor's support as force.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn push_images(
     img: &mut Vec<ImageEntry>,
     walls: &Walls,
@@ -397,26 +402,17 @@ impl NeighbourLists {
                         } else if images && !ni.is_empty() {
                             for k in start..buf.col.len() {
                                 let j = buf.col[k] as usize;
-                                let xj = x[j];
-                                // A resolved body is clamped to the walls it touches: they carry
-                                // its weight mechanically, not through a pressure, so the mirror
-                                // continuation of a solid particle's pressure has no hydrostatic
-                                // step (a fluid image has one, fluid-isph.md §4.3). With the step a
-                                // dry prism standing on the floor read the floor's support as
-                                // force.
-                                let weightless = parts.kind[j] != ParticleKind::Fluid;
-                                walls.for_each_image(xi, ni, xj, &near[j], |mask, rel, img| {
-                                    buf.img.push(ImageEntry {
-                                        slot: (k - start) as u32,
-                                        mask,
-                                        rel,
-                                        gshift: if weightless {
-                                            0.0
-                                        } else {
-                                            dot(gravity, sub(img, xj))
-                                        },
-                                    });
-                                });
+                                push_images(
+                                    &mut buf.img,
+                                    walls,
+                                    parts,
+                                    gravity,
+                                    (k - start) as u32,
+                                    xi,
+                                    ni,
+                                    x[j],
+                                    j,
+                                );
                             }
                         }
                         buf.img_counts.push((buf.img.len() - img_start) as u32);
