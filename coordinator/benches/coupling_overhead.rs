@@ -102,6 +102,7 @@ fn in_process(case: &Case) -> f64 {
             velocity_m_s: [1.0, 0.2, 0.0],
             lambda_min: (0.5 + (0.3 - p.position_m[2]) / 0.005).clamp(0.0, 1.0),
             n_neighbours: 0,
+            induced_velocity_m_s: [0.0; 3],
         }));
         totals.iter_mut().for_each(|t| *t = MemberTotals::default());
         model

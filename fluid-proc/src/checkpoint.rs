@@ -16,7 +16,9 @@
 //!   the initial volume, and the number of sample points skipped since the last step (reported
 //!   by the next step's statistics);
 //! - the Verlet state (`neighbours::verlet`): the positions of the last sort and search (x_ref),
-//!   whether the next step must search, and the search count.
+//!   whether the next step must search, and the search count;
+//! - the reaction-induced fields (`crate::self_induced`: δv, δx, δp in the particle order),
+//!   when the run keeps them.
 //!
 //! Rebuilt by [`Fluid::new`] from the case: walls, grid, kernel, parameters, the lattice sums,
 //! the face quadratures of walled bodies, the body names.
@@ -51,10 +53,11 @@ use crate::error::FluidError;
 use crate::fluid::Fluid;
 use crate::neighbours::verlet::VerletState;
 use crate::particles::ParticleKind;
+use crate::self_induced::InducedField;
 use crate::setup::FluidSetup;
 
 /// Version of the payload layout; bumped when [`FluidState`] changes.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 /// The saved state (module docs). Borrowed on save (no copy of the arrays), owned on restore.
 /// bincode is not self-describing: fields are only ever appended, with a new [`FORMAT`].
@@ -87,6 +90,16 @@ struct FluidState<'a> {
     x_ref: Cow<'a, [[f64; 3]]>,
     search_next: bool,
     searches: u64,
+    /// The reaction-induced fields: (δv, δx, δp) each (format 2).
+    induced: Vec<InducedState<'a>>,
+}
+
+/// One reaction-induced field of [`FluidState`].
+#[derive(Debug, Serialize, Deserialize)]
+struct InducedState<'a> {
+    v: Cow<'a, [[f64; 3]]>,
+    x: Cow<'a, [[f64; 3]]>,
+    p: Cow<'a, [f64]>,
 }
 
 /// A checkpoint error.
@@ -136,6 +149,15 @@ impl Fluid {
             x_ref: Cow::Borrowed(x_ref),
             search_next,
             searches: self.verlet.searches,
+            induced: p
+                .induced
+                .iter()
+                .map(|f| InducedState {
+                    v: Cow::Borrowed(&f.v),
+                    x: Cow::Borrowed(&f.x),
+                    p: Cow::Borrowed(&f.p),
+                })
+                .collect(),
         };
         protocol::codec::append_bytes(&state, out)
             .map_err(|e| refused(format!("cannot encode the fluid state: {e}")))
@@ -173,6 +195,7 @@ impl Fluid {
             x_ref,
             search_next,
             searches,
+            induced,
             ..
         } = s;
         let parts = &mut f.parts;
@@ -185,6 +208,14 @@ impl Fluid {
         parts.id = id.into_owned();
         parts.kind = kind.into_owned();
         parts.rho_hat = rho_hat.into_owned();
+        parts.induced = induced
+            .into_iter()
+            .map(|f| InducedField {
+                v: f.v.into_owned(),
+                x: f.x.into_owned(),
+                p: f.p.into_owned(),
+            })
+            .collect();
         parts.body_force.fill([0.0; 3]);
         for (i, force) in reactions {
             let slot = parts.body_force.get_mut(i as usize).ok_or_else(|| {
@@ -284,7 +315,15 @@ impl FluidState<'_> {
             ("kind", self.kind.len(), n),
             ("rho_hat", self.rho_hat.len(), n),
             ("x_ref", self.x_ref.len(), refs),
-        ] {
+        ]
+        .into_iter()
+        .chain(self.induced.iter().flat_map(|f| {
+            [
+                ("induced v", f.v.len(), n),
+                ("induced x", f.x.len(), n),
+                ("induced p", f.p.len(), n),
+            ]
+        })) {
             if len != want {
                 return Err(refused(format!(
                     "corrupt fluid state: `{what}` has {len} entries, {want} expected"

@@ -29,6 +29,7 @@ use crate::ppe::assemble::{AssemblyInput, PpeSystem};
 use crate::ppe::guard::BlobGuard;
 use crate::ppe::solve::{PpeOperator, PpeSolver};
 use crate::probes::ProbeWork;
+use crate::self_induced;
 use crate::setup::FluidSetup;
 use crate::stats::{PhaseTimes, StepStats};
 use crate::walls::Walls;
@@ -48,6 +49,9 @@ struct Workspace {
     /// Collision impulse received by each solid particle in this step, kg m/s.
     contact: Vec<[f64; 3]>,
     vscratch: Vec<[f64; 3]>,
+    /// δv* and the right-hand side of the induced fields ([`crate::self_induced`]).
+    induced_vstar: Vec<[f64; 3]>,
+    induced_rhs: Vec<f64>,
 }
 
 /// Room beyond an open tank face, in tank extents, before a particle counts as having left the
@@ -164,6 +168,7 @@ impl Fluid {
             body_force: vec![[0.0; 3]; n],
             rho_hat: vec![rho0; n],
             near: vec![Default::default(); n],
+            induced: Vec::new(),
         };
         let mut cells = CellList::default();
         cells.rebuild(&grid, &mut parts);
@@ -444,7 +449,8 @@ impl Fluid {
             &mut ws.pms,
             &mut ws.pair,
         );
-        let collisions = if prm.collision_distance_over_d > 0.0 {
+        let collisions_on = prm.collision_distance_over_d > 0.0;
+        let collisions = if collisions_on {
             collision::collide(
                 &self.nb,
                 &mut self.parts,
@@ -458,6 +464,84 @@ impl Fluid {
             ws.contact.fill([0.0; 3]);
             0
         };
+        // The reaction-induced field (crate::self_induced), on the same K, multigrid and
+        // collision pairs as the step's own.
+        let t1 = Instant::now();
+        if !self.parts.induced.is_empty() {
+            ws.induced_vstar.resize(n, [0.0; 3]);
+            ws.induced_rhs.resize(n, 0.0);
+            let moment = &ws.moment;
+            let lambda = &self.parts.lambda;
+            let corrections = |i: usize| {
+                (prm.corrected_gradient && lambda[i] > prm.corrected_gradient_min_lambda)
+                    .then_some(moment[i])
+            };
+            let rin = self_induced::RhsInput {
+                dt,
+                alpha: ain.alpha,
+                relax_min_lambda: ain.relax_min_lambda,
+                gravity: self.gravity,
+            };
+            let mut fields = std::mem::take(&mut self.parts.induced);
+            for field in &mut fields {
+                self_induced::predict(
+                    dt,
+                    self.mass,
+                    &self.parts,
+                    field,
+                    &self.parts.body_force,
+                    &mut ws.induced_vstar,
+                );
+                let any = self_induced::rhs(
+                    &ctx,
+                    &rin,
+                    &self.nb,
+                    &self.parts,
+                    &ws.induced_vstar,
+                    &ws.dirichlet,
+                    field,
+                    &mut ws.induced_rhs,
+                );
+                if any {
+                    let op = PpeOperator::new(&self.nb.row_ptr, &self.nb.col, &ws.ppe.val);
+                    ws.solver.solve(
+                        op,
+                        &ws.ppe.diag,
+                        &ws.induced_rhs,
+                        &mut field.p,
+                        prm.preconditioner,
+                        prm.ppe_tolerance,
+                        prm.ppe_max_iterations,
+                        step,
+                    )?;
+                } else {
+                    field.p.fill(0.0);
+                }
+                self_induced::correct(
+                    &ctx,
+                    &self.nb,
+                    &self.parts,
+                    corrections,
+                    dt,
+                    &ws.induced_vstar,
+                    field,
+                );
+                if collisions_on {
+                    self_induced::collide(
+                        &self.nb,
+                        &self.parts,
+                        &ws.vscratch,
+                        prm.collision_distance_over_d * self.d,
+                        prm.collision_restitution,
+                        field,
+                        &mut ws.induced_vstar,
+                    );
+                }
+                self_induced::displace(dt, &self.parts, field);
+            }
+            self.parts.induced = fields;
+        }
+        times.rest_s += t1.elapsed().as_secs_f64();
         // The bodies' pressure forces, on the state the pressure was solved for.
         let n_bodies = self.body_forces.len();
         let mut pressure =
@@ -696,6 +780,25 @@ impl Fluid {
             .collect()
     }
 
+    /// Keeps the reaction-induced field from now on ([`crate::self_induced`]; docs/coupling.md,
+    /// "The reaction-induced velocity"): every step then also advances the linear response to
+    /// the point reactions (one more solve with the step's PPE matrix), and [`Fluid::sample`]
+    /// reports it at each point (`PointSample::induced_velocity_m_s`). One field for all
+    /// reactions. Starts from zero (no reaction has acted yet); idempotent.
+    pub fn enable_induced_field(&mut self) {
+        if self.parts.induced.is_empty() {
+            let n = self.parts.len();
+            self.parts
+                .induced
+                .push(self_induced::InducedField::zeros(n));
+        }
+    }
+
+    /// Whether [`Fluid::enable_induced_field`] was called.
+    pub fn has_induced_field(&self) -> bool {
+        !self.parts.induced.is_empty()
+    }
+
     /// The numerical parameters in use.
     pub fn params(&self) -> &IsphParams {
         &self.params
@@ -787,3 +890,7 @@ mod periodic_tests;
 #[cfg(test)]
 #[path = "tests/checkpoint.rs"]
 mod checkpoint_tests;
+
+#[cfg(test)]
+#[path = "tests/self_induced.rs"]
+mod self_induced_tests;

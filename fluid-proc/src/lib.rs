@@ -42,6 +42,7 @@ mod ppe;
 mod probes;
 mod reactions;
 mod sampling;
+mod self_induced;
 mod setup;
 mod simd;
 mod state_check;

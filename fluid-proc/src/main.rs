@@ -12,7 +12,7 @@ use fluid_proc::{
     BoxFaces, BoxObstacle, BoxWalls, Fluid, FluidError, FluidSetup, IsphParams, ParticleKind,
     PointSample, WaterBlock,
 };
-use protocol::case::{Case, Component, ProbeKind};
+use protocol::case::{Case, Component, ProbeKind, SampledVelocity};
 use protocol::control::ReactionKernel;
 use protocol::fault::FaultKind;
 use protocol::runtime::{
@@ -135,7 +135,11 @@ impl IsphParticipant {
     ) -> Result<Self, SolverError> {
         let lib_setup = setup_of(&setup.case)
             .map_err(|e| SolverError::config(format!("key `{}`: {}", e.key, e.reason)))?;
-        let fluid = build(lib_setup).map_err(solver_error)?;
+        let mut fluid = build(lib_setup).map_err(solver_error)?;
+        let c = &setup.case.coupling;
+        if c.reaction && c.sampled_velocity == SampledVelocity::Induced {
+            fluid.enable_induced_field();
+        }
         let (mut probe_names, probes) = probes_of(&setup.case);
         for body in fluid.resolved_body_forces() {
             probe_names.extend(body.channels().into_iter().map(|(name, _)| name));
@@ -251,6 +255,7 @@ impl FluidSolver for IsphParticipant {
             velocity_m_s: a.velocity_m_s,
             lambda_min: a.lambda_min,
             n_neighbours: a.n_neighbours as u64,
+            induced_velocity_m_s: a.induced_velocity_m_s,
         }));
         Ok(())
     }

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::self_induced::InducedField;
 use crate::walls::NearPlanes;
 
 /// What a particle is.
@@ -32,6 +33,9 @@ pub(crate) struct Particles {
     pub rho_hat: Vec<f64>,
     /// Walls within r_e (valid for the current positions).
     pub near: Vec<NearPlanes>,
+    /// The reaction-induced fields of [`crate::self_induced`], one per group of members (empty
+    /// when no coupling asks for them).
+    pub induced: Vec<InducedField>,
 }
 
 /// Scratch buffers for the reorder (kept to avoid per-step allocation).
@@ -71,6 +75,11 @@ impl Particles {
         permute(&mut self.free_surface, &mut s.b, perm);
         permute(&mut self.id, &mut s.u, perm);
         permute(&mut self.kind, &mut s.k, perm);
+        for field in &mut self.induced {
+            permute(&mut field.v, &mut s.v3, perm);
+            permute(&mut field.x, &mut s.v3, perm);
+            permute(&mut field.p, &mut s.f, perm);
+        }
         // `near` is recomputed after every reorder.
     }
 }

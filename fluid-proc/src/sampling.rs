@@ -27,6 +27,10 @@ pub struct PointSample {
     pub lambda_min: f64,
     /// Real particles within r_e of the point.
     pub n_neighbours: usize,
+    /// The velocity the point reactions induced at the point: the Shepard interpolation of the
+    /// reaction-induced field δv ([`Fluid::enable_induced_field`]; zero without it), m/s. The
+    /// velocity without the reactions is `velocity_m_s − induced_velocity_m_s`.
+    pub induced_velocity_m_s: [f64; 3],
 }
 
 /// Bounding box of the particles (fluid and solid) after the last position update, and the
@@ -193,19 +197,25 @@ impl Fluid {
         let mut sv = [0.0; 3];
         let mut m: Sym3 = [0.0; 6];
         let mut count = 0;
+        // The reaction-induced field (`crate::self_induced`), interpolated like the velocity.
+        let induced = self.parts.induced.first();
+        let mut sdv = [0.0; 3];
         self.for_each_support(x, |j, rel, mask| {
             let r = norm2(rel).sqrt();
             let w = vol * k.w(r);
-            let v = match mask {
-                None => {
-                    count += 1;
-                    self.parts.v[j]
-                }
-                Some(mk) => self.walls.transform_velocity(&near, mk, self.parts.v[j]),
+            let map = |v: [f64; 3]| match mask {
+                None => v,
+                Some(mk) => self.walls.transform_velocity(&near, mk, v),
             };
+            if mask.is_none() {
+                count += 1;
+            }
+            let v = map(self.parts.v[j]);
+            let dv = induced.map(|f| map(f.v[j])).unwrap_or_default();
             s += w;
             for c in 0..3 {
                 sv[c] += w * v[c];
+                sdv[c] += w * dv[c];
             }
             if r > 0.0 {
                 // (x_j − x) ⊗ ∇_x W(x − x_j) = −g(r) rel ⊗ rel.
@@ -219,6 +229,7 @@ impl Fluid {
             velocity_m_s: [sv[0] / s, sv[1] / s, sv[2] / s],
             lambda_min: min_eigenvalue(&m),
             n_neighbours: count,
+            induced_velocity_m_s: [sdv[0] / s, sdv[1] / s, sdv[2] / s],
         }
     }
 

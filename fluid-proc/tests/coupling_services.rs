@@ -295,6 +295,7 @@ fn points_beyond_the_fluid_box_skip_the_search() {
         velocity_m_s: [9.0; 3],
         lambda_min: 9.0,
         n_neighbours: 9,
+        induced_velocity_m_s: [9.0; 3],
     }; 4];
     f.sample(&pts, &mut out);
     let inside = out[0];

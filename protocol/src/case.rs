@@ -482,6 +482,11 @@ pub enum SampledVelocity {
     /// The sampled velocity with the member's own reactions' disturbance removed (a linearised
     /// estimate; other members' wakes stay), docs/coupling.md.
     Undisturbed,
+    /// The sampled velocity less the velocity the reactions induced at the point, which the
+    /// fluid computes itself from a linear companion of its projection step (the wire's
+    /// [`crate::wire::Sample::induced_velocity_m_s`]; docs/coupling.md, "The reaction-induced
+    /// velocity"). One member only for now: the fluid keeps one field for all reactions.
+    Induced,
 }
 
 /// Where a sub-member's reaction −f_D is applied to the fluid (paper eq. (24) spreads it with

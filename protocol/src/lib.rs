@@ -33,8 +33,11 @@ pub mod wire;
 
 pub use control::Role;
 
-/// Major protocol version: part of every type name (`/v1`) and checked in every control message.
-pub const PROTOCOL_MAJOR: u32 = 1;
+/// Major protocol version: part of every type name (`/v2`) and checked in every control message.
+/// - 1: the first layout.
+/// - 2: [`wire::Sample`] gained `induced_velocity_m_s` (`coupling.sampled_velocity =
+///   "induced"`); the minor versions below carry on unchanged.
+pub const PROTOCOL_MAJOR: u32 = 2;
 /// Minor protocol version: additions within a major version.
 /// - 0: the first version.
 /// - 1: a fluid sends [`control::Up::ReactionSpreading`] before its `Ready`; a coordinator

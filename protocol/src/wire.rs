@@ -15,7 +15,7 @@ use iceoryx2::prelude::ZeroCopySend;
 /// equals the slice length; any mismatch is a protocol error that stops the run.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
-#[type_name("cosim::StepHeader/v1")]
+#[type_name("cosim::StepHeader/v2")]
 pub struct StepHeader {
     /// Numeric tag of the run (see [`crate::naming::RunId::tag`]).
     pub run_tag: u64,
@@ -41,7 +41,7 @@ pub const SEGMENT_MEMBER_FRACTURED: u64 = 1;
 /// back at (element_id, ξ).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
-#[type_name("cosim::ElementSegment/v1")]
+#[type_name("cosim::ElementSegment/v2")]
 pub struct ElementSegment {
     /// Element id, unique over the whole run (never reused after fracture).
     pub element_id: u64,
@@ -66,7 +66,7 @@ pub struct ElementSegment {
 /// A point where the coordinator asks the fluid for velocity and λ_min (C → fluid).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
-#[type_name("cosim::SamplePoint/v1")]
+#[type_name("cosim::SamplePoint/v2")]
 pub struct SamplePoint {
     /// Position of the point (the upstream point i^upper of paper eq. (19)), m.
     pub position_m: [f64; 3],
@@ -77,7 +77,7 @@ pub struct SamplePoint {
 /// The fluid's answer at one [`SamplePoint`], same order (fluid → C).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
-#[type_name("cosim::Sample/v1")]
+#[type_name("cosim::Sample/v2")]
 pub struct Sample {
     /// Interpolated fluid velocity at the point, m/s.
     pub velocity_m_s: [f64; 3],
@@ -85,12 +85,16 @@ pub struct Sample {
     pub lambda_min: f64,
     /// Number of particles inside the kernel support of the point (diagnostic).
     pub n_neighbours: u64,
+    /// The velocity the point reactions have induced at the point (a fluid that keeps the
+    /// reaction-induced field for `coupling.sampled_velocity = "induced"`; zero otherwise, and
+    /// from a fluid that ignores the reactions), m/s.
+    pub induced_velocity_m_s: [f64; 3],
 }
 
 /// A point load on the structure at (element, ξ) (C → structure), applied by paper eqs. (22)–(23).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
-#[type_name("cosim::PointLoad/v1")]
+#[type_name("cosim::PointLoad/v2")]
 pub struct PointLoad {
     /// Element id as reported in [`ElementSegment::element_id`].
     pub element_id: u64,
@@ -123,7 +127,7 @@ impl PointLoad {
 /// point whose fluid produced the drag), so that the fluid always receives −f_D.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
-#[type_name("cosim::PointReaction/v1")]
+#[type_name("cosim::PointReaction/v2")]
 pub struct PointReaction {
     /// Sub-member centroid, m.
     pub centroid_m: [f64; 3],
@@ -141,7 +145,7 @@ pub const PARTICLE_SOLID: u64 = 2;
 /// One fluid particle in a snapshot (fluid → C, at the output interval), written to VTU.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
-#[type_name("cosim::ParticleRecord/v1")]
+#[type_name("cosim::ParticleRecord/v2")]
 pub struct ParticleRecord {
     /// Stable particle id.
     pub id: u64,
@@ -165,7 +169,7 @@ pub const BEAM_MEMBER_FRACTURED: u64 = 2;
 /// One structural element in a snapshot (structure → C, at the output interval), written to VTU.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
-#[type_name("cosim::BeamRecord/v1")]
+#[type_name("cosim::BeamRecord/v2")]
 pub struct BeamRecord {
     /// Element id.
     pub element_id: u64,

@@ -118,25 +118,50 @@ fn towed_member_at_coarse_resolution_sees_the_tow_speed_within_3_percent() {
     );
 }
 
+/// TOWING TANK at d = 10 mm with `sampled_velocity = "induced"`: the fluid's reaction-induced
+/// field (docs/coupling.md, "The reaction-induced velocity") removes the member's own slowing
+/// from the sample. Measured (2026-12-25): the velocity the drag law used is 0.28 % of the tow
+/// speed below it over t = 0.2–0.5 s (paper 9.4 %, the linear estimate 4.7 %), drag 0.187 N
+/// against the closed form's 0.188 N. Bounds: issue #16's 3 % for the velocity used; the raw
+/// sample still shows the self-slowing (above 6 %: the field corrects the sample, it does not
+/// change the flow).
+#[test]
+fn towed_member_sees_the_tow_speed_within_3_percent_with_the_induced_field() {
+    let induced = towed("induced", 0.01);
+    assert!(
+        induced.used.abs() < 0.03,
+        "deficit of the velocity used {}",
+        induced.used
+    );
+    assert!(
+        induced.sampled > 0.06,
+        "sampled deficit {}",
+        induced.sampled
+    );
+}
+
 /// A prescribed flow is not changed by the reactions: it declares no kernel (protocol minor 1),
 /// the estimate is off and the analytic drag ½ C_D(0) ρ U² D h holds exactly.
 #[test]
 fn prescribed_flow_drag_is_exact_in_undisturbed_mode() {
-    let out = Scratch::new("uniform_undisturbed");
-    run_ok(
-        &case("uniform_flow_fixed_member"),
-        out.path(),
-        &["coupling.sampled_velocity=\"undisturbed\""],
-    );
-    let forces = Csv::read(&out.join("forces.csv"));
-    let expect = 0.5 * 2.10 * 1000.0 * 1.0 * 0.05 * 0.2;
-    for (drag, (u, us)) in forces.numbers("drag_x_n").iter().zip(
-        forces
-            .numbers("mean_vx_m_s")
-            .iter()
-            .zip(forces.numbers("sampled_vx_m_s")),
-    ) {
-        assert!((drag - expect).abs() <= 1e-12 * expect, "{drag}");
-        assert_eq!(*u, us);
+    // "induced" too: a prescribed flow induces nothing (its samples say so).
+    for mode in ["undisturbed", "induced"] {
+        let out = Scratch::new(&format!("uniform_{mode}"));
+        run_ok(
+            &case("uniform_flow_fixed_member"),
+            out.path(),
+            &[&format!("coupling.sampled_velocity=\"{mode}\"")],
+        );
+        let forces = Csv::read(&out.join("forces.csv"));
+        let expect = 0.5 * 2.10 * 1000.0 * 1.0 * 0.05 * 0.2;
+        for (drag, (u, us)) in forces.numbers("drag_x_n").iter().zip(
+            forces
+                .numbers("mean_vx_m_s")
+                .iter()
+                .zip(forces.numbers("sampled_vx_m_s")),
+        ) {
+            assert!((drag - expect).abs() <= 1e-12 * expect, "{mode}: {drag}");
+            assert_eq!(*u, us, "{mode}");
+        }
     }
 }

@@ -489,21 +489,34 @@ impl CouplingModel {
                 sample.velocity_m_s[1],
                 sample.velocity_m_s[2],
             );
-            if !(v.iter().all(|c| c.is_finite()) && sample.lambda_min.is_finite()) {
+            let induced = V3::new(
+                sample.induced_velocity_m_s[0],
+                sample.induced_velocity_m_s[1],
+                sample.induced_velocity_m_s[2],
+            );
+            let finite = v.iter().chain(induced.iter()).all(|c| c.is_finite());
+            if !(finite && sample.lambda_min.is_finite()) {
                 let p = sub.upstream;
                 return Err(CouplingError::Sample {
                     index: i,
                     position: [p.x, p.y, p.z],
                     reason: format!(
-                        "a non-finite value (velocity {:?}, lambda_min {})",
-                        sample.velocity_m_s, sample.lambda_min
+                        "a non-finite value (velocity {:?}, induced velocity {:?}, lambda_min {})",
+                        sample.velocity_m_s, sample.induced_velocity_m_s, sample.lambda_min
                     ),
                 });
             }
-            let v_rel = if self.relative_velocity {
-                v - sub.velocity
+            // `"induced"`: the flow without the reactions is the sample less what they induced
+            // (the fluid's reaction-induced field, docs/coupling.md).
+            let flow = if self.sampled_velocity == SampledVelocity::Induced {
+                v - induced
             } else {
                 v
+            };
+            let v_rel = if self.relative_velocity {
+                flow - sub.velocity
+            } else {
+                flow
             };
             if self.upstream == Upstream::LocalFlow {
                 let _ = self.next_memory.insert(

@@ -63,6 +63,7 @@ fn wet_samples(velocity_m_s: [f64; 3], n: usize) -> Vec<Sample> {
             velocity_m_s,
             lambda_min: 1.0,
             n_neighbours: 50,
+            ..Default::default()
         };
         n
     ]
@@ -122,7 +123,7 @@ proptest! {
         let samples: Vec<Sample> = (0..points.len())
             .map(|i| {
                 let (v, l) = flow[i % flow.len()];
-                Sample { velocity_m_s: v, lambda_min: l, n_neighbours: 50 }
+                Sample { velocity_m_s: v, lambda_min: l, n_neighbours: 50, ..Default::default() }
             })
             .collect();
         let (loads, reactions, totals) = evaluate(&mut model, &samples).unwrap();
@@ -150,6 +151,7 @@ fn uniform_flow(model: &mut CouplingModel) -> (MemberTotals, V3) {
             velocity_m_s: [1.0, 0.0, 0.0],
             lambda_min: if p.position_m[2] < 0.2 { 1.0 } else { 0.0 },
             n_neighbours: 50,
+            ..Default::default()
         })
         .collect();
     let (_, reactions, totals) = evaluate(model, &samples).unwrap();

@@ -3,7 +3,7 @@
 
 use std::collections::HashSet;
 
-use protocol::case::{Case, ProbeKind};
+use protocol::case::{Case, ProbeKind, SampledVelocity};
 
 use crate::case_file::CaseError;
 
@@ -573,6 +573,18 @@ fn coupling(case: &Case, p: &mut Problems) {
     if let Some(l) = c.sub_member_length_m {
         p.positive("coupling.sub_member_length_m", l);
     }
+    let coupled = case.members.iter().filter(|m| m.coupled).count();
+    if c.sampled_velocity == SampledVelocity::Induced && coupled > 1 {
+        p.add(
+            "coupling.sampled_velocity",
+            format!(
+                "\"induced\" takes one coupled member for now, the case has {coupled}: the \
+                 fluid keeps one reaction-induced field for all reactions, which would also \
+                 remove the other members' wakes (docs/coupling.md); use \"undisturbed\" or \
+                 \"paper\""
+            ),
+        );
+    }
     if let Some(t) = &c.drag_coefficient {
         let key = "coupling.drag_coefficient";
         if t.attack_angle_deg.is_empty() || t.attack_angle_deg.len() != t.cd.len() {
@@ -730,6 +742,24 @@ mod tests {
 
     fn problems(edit: impl Fn(&str) -> String) -> Vec<CaseError> {
         validate(&Case::parse(&edit(&ok())).unwrap(), "case.toml")
+    }
+
+    /// `coupling.sampled_velocity = "induced"` takes one coupled member: the fluid's one field
+    /// would also remove a second member's wake.
+    #[test]
+    fn induced_sampling_takes_one_coupled_member() {
+        use protocol::case_fixture::wood_member;
+        let induced = |s: &str| format!("{s}\n[coupling]\nsampled_velocity = \"induced\"\n");
+        assert!(problems(|s| induced(s)).is_empty());
+        let two = problems(|s| {
+            induced(&format!(
+                "{s}{}support_start = \"fixed\"\n",
+                wood_member("b", "[0.8, 0.25, 0.0]", "[0.8, 0.25, 0.3]", (0.05, 0.05))
+            ))
+        });
+        assert_eq!(two.len(), 1, "{two:?}");
+        assert_eq!(two[0].key, "coupling.sampled_velocity");
+        assert!(two[0].reason.contains("has 2"), "{}", two[0].reason);
     }
 
     /// `tank.periodic`: the axes and what may stand near a periodic face.

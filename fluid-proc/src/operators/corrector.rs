@@ -22,10 +22,38 @@ pub(crate) fn pressure_gradient(
     correction: Option<&Sym3>,
     min_reference: bool,
 ) -> [f64; 3] {
+    field_gradient(
+        i,
+        ctx,
+        nb,
+        parts,
+        &parts.p,
+        ctx.rho0,
+        correction,
+        min_reference,
+    )
+}
+
+/// The gradient of [`pressure_gradient`] for any pressure-like field `p` (aligned with the
+/// particles): images carry p_j + `image_density` g·(x_j' − x_j), so `image_density` = ρ0 is the
+/// pressure's hydrostatic continuation and 0 a field that the walls mirror evenly (the
+/// reaction-induced pressure of [`crate::self_induced`]).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn field_gradient(
+    i: usize,
+    ctx: &OpContext<'_>,
+    nb: &NeighbourLists,
+    parts: &Particles,
+    p: &[f64],
+    image_density: f64,
+    correction: Option<&Sym3>,
+    min_reference: bool,
+) -> [f64; 3] {
     let k = ctx.kernel;
     let vol = ctx.volume;
     let xi = parts.x[i];
-    let mut pi = parts.p[i];
+    let mut pi = p[i];
     if min_reference {
         let re2 = k.support() * k.support();
         for &j in &nb.col[nb.row(i)] {
@@ -33,20 +61,19 @@ pub(crate) fn pressure_gradient(
             // skin, whose candidates are filtered to r_e every step; kept as a guard).
             let xj = parts.x[j as usize];
             if norm2([xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]]) < re2 {
-                pi = pi.min(parts.p[j as usize]);
+                pi = pi.min(p[j as usize]);
             }
         }
         for e in &nb.img[nb.img_row(i)] {
             let j = nb.col[e.slot as usize] as usize;
-            pi = pi.min(parts.p[j] + ctx.rho0 * e.gshift);
+            pi = pi.min(p[j] + image_density * e.gshift);
         }
     }
     let mut g = [0.0; 3];
     let mut cols = &nb.col[nb.row(i)];
     if k.is_wendland() {
         // LANES pairs at a time (docs/isph-performance.md §8.6).
-        (g, cols) =
-            lanes::wendland_gradient_sum(k, cols, &parts.x, xi, |j| vol * (parts.p[j] - pi));
+        (g, cols) = lanes::wendland_gradient_sum(k, cols, &parts.x, xi, |j| vol * (p[j] - pi));
     }
     for &j in cols {
         let j = j as usize;
@@ -55,14 +82,14 @@ pub(crate) fn pressure_gradient(
         }
         let xj = parts.x[j];
         let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-        let f = vol * (parts.p[j] - pi) * k.grad_factor(norm2(rel).sqrt());
+        let f = vol * (p[j] - pi) * k.grad_factor(norm2(rel).sqrt());
         g[0] += f * rel[0];
         g[1] += f * rel[1];
         g[2] += f * rel[2];
     }
     for e in &nb.img[nb.img_row(i)] {
         let j = nb.col[e.slot as usize] as usize;
-        let pj = parts.p[j] + ctx.rho0 * e.gshift;
+        let pj = p[j] + image_density * e.gshift;
         let f = vol * (pj - pi) * k.grad_factor(norm2(e.rel).sqrt());
         g[0] += f * e.rel[0];
         g[1] += f * e.rel[1];

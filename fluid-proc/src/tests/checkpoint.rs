@@ -74,6 +74,18 @@ fn state_bits(f: &Fluid) -> Vec<(&'static str, Vec<u64>)> {
         ("x_ref", v3(x_ref)),
         ("verlet", vec![search_next as u64, f.verlet.searches]),
         (
+            "induced",
+            p.induced
+                .iter()
+                .flat_map(|d| {
+                    let mut b: Vec<u64> = v3(&d.v);
+                    b.extend(v3(&d.x).iter());
+                    b.extend(v1(&d.p).iter());
+                    b
+                })
+                .collect(),
+        ),
+        (
             "cell_start",
             f.cells.cell_start.iter().map(|c| *c as u64).collect(),
         ),
@@ -166,6 +178,16 @@ fn advance_to(f: &mut Fluid, min_steps: usize, at: SaveAt) {
     }
 }
 
+/// Point reactions in a restart test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Reactions {
+    None,
+    /// [`apply_reactions`] before the save and before every step after it.
+    Fixed,
+    /// The same, with the reaction-induced field kept (`crate::self_induced`).
+    FixedInduced,
+}
+
 /// Steps `setup` to the save point `at`, saves, restores into a new fluid, and steps both
 /// `after` steps: the restored fluid equals the original right after the restore and after
 /// every step. Returns the payload size and the original fluid at the end.
@@ -174,9 +196,13 @@ fn restart_bit_for_bit(
     min_steps: usize,
     at: SaveAt,
     after: usize,
-    reactions: bool,
+    with: Reactions,
 ) -> (usize, Fluid) {
+    let reactions = with != Reactions::None;
     let mut a = Fluid::new(setup.clone()).unwrap();
+    if with == Reactions::FixedInduced {
+        a.enable_induced_field();
+    }
     advance_to(&mut a, min_steps, at);
     if reactions {
         // Pending at the save: restored from the payload's list of non-zero forces (and
@@ -238,12 +264,18 @@ fn two_runs_are_bitwise_identical() {
 /// candidates, which the restore searched again) and right after a sort.
 #[test]
 fn dam_break_restarts_bit_for_bit() {
-    let (bytes, _) =
-        restart_bit_for_bit(dam_break(0.02, 0.0, None), 3, SaveAt::AfterSort, 3, false);
+    let (bytes, _) = restart_bit_for_bit(
+        dam_break(0.02, 0.0, None),
+        3,
+        SaveAt::AfterSort,
+        3,
+        Reactions::None,
+    );
     let per_particle = bytes as f64 / 2000.0;
     println!("payload {bytes} B for 2000 particles without a skin ({per_particle:.1} B each)");
     for at in [SaveAt::BetweenSearches, SaveAt::AfterSort] {
-        let (bytes, _) = restart_bit_for_bit(dam_break(0.02, SKIN, None), 2, at, 3, false);
+        let (bytes, _) =
+            restart_bit_for_bit(dam_break(0.02, SKIN, None), 2, at, 3, Reactions::None);
         println!("skin {SKIN} d, save {at:?}: payload {bytes} B");
     }
 }
@@ -257,7 +289,13 @@ fn resolved_bodies_restart_bit_for_bit() {
         (BodyBoundary::Walls, 0.0, SaveAt::AfterSort),
         (BodyBoundary::Walls, SKIN, SaveAt::BetweenSearches),
     ] {
-        let (_, f) = restart_bit_for_bit(dam_break(0.02, skin, Some(boundary)), 2, at, 3, false);
+        let (_, f) = restart_bit_for_bit(
+            dam_break(0.02, skin, Some(boundary)),
+            2,
+            at,
+            3,
+            Reactions::None,
+        );
         let b = &f.resolved_body_forces()[0];
         for force in [b.primary_n, b.secondary_n] {
             assert!(
@@ -271,14 +309,34 @@ fn resolved_bodies_restart_bit_for_bit() {
 /// (c) Point reactions pending at the save and applied before every step after it.
 #[test]
 fn point_reactions_restart_bit_for_bit() {
-    restart_bit_for_bit(dam_break(0.02, 0.0, None), 2, SaveAt::AfterSort, 3, true);
+    restart_bit_for_bit(
+        dam_break(0.02, 0.0, None),
+        2,
+        SaveAt::AfterSort,
+        3,
+        Reactions::Fixed,
+    );
     restart_bit_for_bit(
         dam_break(0.02, SKIN, Some(BodyBoundary::Particles)),
         2,
         SaveAt::BetweenSearches,
         3,
-        true,
+        Reactions::Fixed,
     );
+}
+
+/// (d) The reaction-induced field (δv, δx, δp) is saved and restored with the particles.
+#[test]
+fn induced_field_restarts_bit_for_bit() {
+    let (_, f) = restart_bit_for_bit(
+        dam_break(0.02, SKIN, None),
+        2,
+        SaveAt::BetweenSearches,
+        3,
+        Reactions::FixedInduced,
+    );
+    let moved = f.parts.induced[0].v.iter().flatten().any(|c| *c != 0.0);
+    assert!(moved, "the reactions induced no velocity");
 }
 
 fn refusal(setup: FluidSetup, bytes: &[u8]) -> String {

@@ -211,6 +211,8 @@ impl FluidSolver for PrescribedFlow {
                 },
                 lambda_min: lambda,
                 n_neighbours: 0,
+                // A prescribed flow is not changed by the reactions: nothing is induced.
+                induced_velocity_m_s: [0.0; 3],
             }
         }));
         Ok(())

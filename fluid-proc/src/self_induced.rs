@@ -1,0 +1,264 @@
+//! The velocity a member's own point reactions (paper eq. (24)) have induced in the fluid: a
+//! linear companion of the projection step (docs/coupling.md, "The reaction-induced velocity").
+//!
+//! The flow with the reactions is u = u_0 + δu, u_0 the flow without them, and the particles of
+//! the disturbed flow sit δx away from where they would be without them. Linearised about the
+//! current particle configuration, (δv, δx) obey the step of [`crate::Fluid::step`] with the
+//! reaction as their only source:
+//!
+//! ```text
+//! δv* = δvⁿ + Δt f/m                                  (predictor, paper eq. (3): the reaction only)
+//! K δp = −(ρ0/Δt) ⟨∇·(δv* + (α_d/Δt) δxⁿ)⟩            (paper eq. (5): the same K)
+//! δp_i = −ρ0 g·δx_i on the Dirichlet particles        (the free surface, displaced by δx)
+//! δvⁿ⁺¹ = δv* − Δt ⟨∇δp⟩/ρ0,  δxⁿ⁺¹ = δxⁿ + Δt δvⁿ⁺¹   (corrector, paper eq. (4); position update)
+//! ```
+//!
+//! The second term of the source is the density-relaxation term α_d (ρ0 − ρ̂)/Δt² linearised:
+//! the summation density of particles displaced by δx changes by δρ̂ = −ρ0 ⟨∇·δx⟩ (the
+//! derivative of Σ m W_ij), applied where the step applies the term. The surface condition is
+//! p = 0 on the displaced surface: the flow without the reactions has its surface at x − δx, so
+//! at x its pressure is the hydrostatic ρ0 g·δx higher, and the difference is −ρ0 g·δx (a
+//! surface raised by the reaction is a positive δp, the pile-up ahead of a member; this is what
+//! makes the induced field carry gravity waves). Gravity and the hydrostatic image pressure are
+//! the same with and without the reactions and drop out; the walls mirror δv* and δx like v*
+//! (impermeable) and δp evenly.
+//!
+//! δv and δx live on the particles and move with them, so the disturbance is carried by the
+//! actual (disturbed) flow: a parcel slowed by the reaction stays longer in it and collects more.
+//!
+//! Assumptions (where it fails): the response is linear in the reaction at the configuration of
+//! the disturbed flow (the terms dropped are second order: δu·∇δu, the base flow's gradients
+//! over δx, the free-surface detection's own change), the viscous term's share of δu is left
+//! out (ν∇²δu, of order ν Δt/d² ≈ 1e-5 per step in water), and the wall safety net and the
+//! collisions act on u only.
+
+use rayon::prelude::*;
+
+use crate::linalg3::{Sym3, dot, norm2, sub};
+use crate::neighbours::lists::NeighbourLists;
+use crate::operators::OpContext;
+use crate::operators::corrector::field_gradient;
+use crate::particles::{ParticleKind, Particles};
+
+/// One induced field: the velocity δv and pressure δp of the reactions of one group of members,
+/// aligned with the particles (reordered with them).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct InducedField {
+    /// δv, m/s.
+    pub v: Vec<[f64; 3]>,
+    /// δx, m.
+    pub x: Vec<[f64; 3]>,
+    /// δp of the last step (the initial guess of the next solve), Pa.
+    pub p: Vec<f64>,
+}
+
+impl InducedField {
+    /// A zero field for `n` particles.
+    pub fn zeros(n: usize) -> Self {
+        InducedField {
+            v: vec![[0.0; 3]; n],
+            x: vec![[0.0; 3]; n],
+            p: vec![0.0; n],
+        }
+    }
+}
+
+/// δv* = δvⁿ + Δt f/m for the water; 0 for solid particles (held at rest, as v* − Δt g).
+pub(crate) fn predict(
+    dt: f64,
+    mass: f64,
+    parts: &Particles,
+    field: &InducedField,
+    force: &[[f64; 3]],
+    out: &mut [[f64; 3]],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        *o = if parts.kind[i] == ParticleKind::Fluid {
+            let (v, f) = (field.v[i], force[i]);
+            std::array::from_fn(|k| v[k] + dt * f[k] / mass)
+        } else {
+            [0.0; 3]
+        };
+    });
+}
+
+/// What the right-hand side needs besides the fields.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RhsInput {
+    pub dt: f64,
+    /// α_d for this dt.
+    pub alpha: f64,
+    /// λ_min at or below which the step leaves the density-relaxation term out.
+    pub relax_min_lambda: f64,
+    pub gravity: [f64; 3],
+}
+
+/// Sets the Dirichlet values δp_i = −ρ0 g·δx_i into `field.p` and writes the right-hand side of
+/// K δp = r: on the unknown rows r_i = −(ρ0/Δt) ⟨∇·(δv* + (α_d/Δt) δx)⟩_i (the divergence of
+/// [`crate::ppe::assemble`], images carrying the mirrored vectors) plus Σ a_ij δp_j over the
+/// Dirichlet neighbours j (K has their columns zeroed); on the Dirichlet rows r_i = δp_i.
+/// Returns whether any entry is non-zero.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rhs(
+    ctx: &OpContext<'_>,
+    inp: &RhsInput,
+    nb: &NeighbourLists,
+    parts: &Particles,
+    dvstar: &[[f64; 3]],
+    dirichlet: &[bool],
+    field: &mut InducedField,
+    out: &mut [f64],
+) -> bool {
+    let k = ctx.kernel;
+    let vol = ctx.volume;
+    let g = inp.gravity;
+    let rho0 = ctx.rho0;
+    let dx = &field.x;
+    field.p.par_iter_mut().enumerate().for_each(|(i, p)| {
+        if dirichlet[i] {
+            let x = dx[i];
+            *p = -rho0 * (g[0] * x[0] + g[1] * x[1] + g[2] * x[2]);
+        }
+    });
+    let dp = &field.p;
+    let div = |i: usize, a: &[[f64; 3]], b: [f64; 3], rel: [f64; 3], gf: f64| {
+        vol * gf
+            * ((b[0] - a[i][0]) * rel[0] + (b[1] - a[i][1]) * rel[1] + (b[2] - a[i][2]) * rel[2])
+    };
+    out.par_iter_mut().enumerate().for_each(|(i, r)| {
+        if dirichlet[i] {
+            *r = dp[i];
+            return;
+        }
+        let relax = parts.lambda[i] > inp.relax_min_lambda && parts.kind[i] == ParticleKind::Fluid;
+        let xi = parts.x[i];
+        let (mut div_v, mut div_x, mut known) = (0.0, 0.0, 0.0);
+        for &j in &nb.col[nb.row(i)] {
+            let j = j as usize;
+            if j == i {
+                continue;
+            }
+            let xj = parts.x[j];
+            let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+            let (gf, lf) = k.grad_and_laplacian_factors(norm2(rel));
+            div_v += div(i, dvstar, dvstar[j], rel, gf);
+            if relax {
+                div_x += div(i, dx, dx[j], rel, gf);
+            }
+            if dirichlet[j] {
+                known += 2.0 * vol * lf * dp[j];
+            }
+        }
+        let near = &parts.near[i];
+        for e in &nb.img[nb.img_row(i)] {
+            let j = nb.col[e.slot as usize] as usize;
+            let (gf, lf) = k.grad_and_laplacian_factors(norm2(e.rel));
+            let vj = ctx.walls.mirror_velocity(near, e.mask, dvstar[j]);
+            div_v += div(i, dvstar, vj, e.rel, gf);
+            if relax {
+                let xj = ctx.walls.mirror_velocity(near, e.mask, dx[j]);
+                div_x += div(i, dx, xj, e.rel, gf);
+            }
+            if dirichlet[j] {
+                known += 2.0 * vol * lf * dp[j];
+            }
+        }
+        *r = -rho0 / inp.dt * (div_v + inp.alpha / inp.dt * div_x) + known;
+    });
+    out.iter().any(|r| *r != 0.0)
+}
+
+/// δvⁿ⁺¹ = δv* − Δt ⟨∇δp⟩/ρ0 for the water (the corrector's gradient, renormalised where the
+/// corrector renormalises: `corrections[i]`), 0 for solid particles.
+pub(crate) fn correct(
+    ctx: &OpContext<'_>,
+    nb: &NeighbourLists,
+    parts: &Particles,
+    corrections: impl Fn(usize) -> Option<Sym3> + Sync,
+    dt: f64,
+    dvstar: &[[f64; 3]],
+    field: &mut InducedField,
+) {
+    let p = &field.p;
+    let s = dt / ctx.rho0;
+    field.v.par_iter_mut().enumerate().for_each(|(i, v)| {
+        if parts.kind[i] != ParticleKind::Fluid {
+            *v = [0.0; 3];
+            return;
+        }
+        let m = corrections(i);
+        let g = field_gradient(i, ctx, nb, parts, p, 0.0, m.as_ref(), false);
+        *v = std::array::from_fn(|k| dvstar[i][k] - s * g[k]);
+    });
+}
+
+/// The collision model of [`crate::operators::collision`] linearised: the pairs that collided
+/// in this step (closer than `distance` and approaching at the velocities `old` the model saw)
+/// exchange the same share of their relative normal δv, Δδv_i = (1 + e) s ((δv_j − δv_i)·n) n
+/// (s = 1/2, 1 against a solid partner, whose δv is 0). With the pair set held fixed the model
+/// is linear in the velocity, so this is its exact derivative; without it the induced field
+/// misses the momentum the collisions hand from the particles a reaction slows to their
+/// neighbours (in a towing tank the disturbance ahead of the member then grows with the
+/// distance travelled, docs/coupling.md).
+pub(crate) fn collide(
+    nb: &NeighbourLists,
+    parts: &Particles,
+    old: &[[f64; 3]],
+    distance: f64,
+    restitution: f64,
+    field: &mut InducedField,
+    scratch: &mut Vec<[f64; 3]>,
+) {
+    scratch.clear();
+    scratch.extend_from_slice(&field.v);
+    let dv_old = &scratch[..];
+    let (x, kind) = (&parts.x, &parts.kind);
+    let d2 = distance * distance;
+    field.v.par_iter_mut().enumerate().for_each(|(i, dvi)| {
+        if kind[i] != ParticleKind::Fluid {
+            return;
+        }
+        let mut acc = [0.0; 3];
+        for &j in &nb.col[nb.row(i)] {
+            let j = j as usize;
+            if j == i {
+                continue;
+            }
+            let rel = sub(x[j], x[i]);
+            let r2 = norm2(rel);
+            if r2 >= d2 || r2 == 0.0 {
+                continue;
+            }
+            let r = r2.sqrt();
+            let n = [rel[0] / r, rel[1] / r, rel[2] / r];
+            let fluid = kind[j] == ParticleKind::Fluid;
+            let vj = if fluid { old[j] } else { [0.0; 3] };
+            if dot(sub(vj, old[i]), n) >= 0.0 {
+                continue;
+            }
+            let dj = if fluid { dv_old[j] } else { [0.0; 3] };
+            let share = if fluid { 0.5 } else { 1.0 };
+            let c = (1.0 + restitution) * share * dot(sub(dj, dv_old[i]), n);
+            for k in 0..3 {
+                acc[k] += c * n[k];
+            }
+        }
+        for k in 0..3 {
+            dvi[k] += acc[k];
+        }
+    });
+}
+
+/// δxⁿ⁺¹ = δxⁿ + Δt δvⁿ⁺¹ (the position update of the water; solid particles stay at 0).
+pub(crate) fn displace(dt: f64, parts: &Particles, field: &mut InducedField) {
+    field
+        .x
+        .par_iter_mut()
+        .zip(field.v.par_iter())
+        .enumerate()
+        .for_each(|(i, (x, v))| {
+            if parts.kind[i] == ParticleKind::Fluid {
+                *x = std::array::from_fn(|k| x[k] + dt * v[k]);
+            }
+        });
+}
