@@ -233,7 +233,7 @@ mod tests {
         assert_eq!(size_of::<StepHeader>(), 48);
         assert_eq!(size_of::<ElementSegment>(), 8 * 3 + 8 * 3 * 5 + 16);
         assert_eq!(size_of::<SamplePoint>(), 32);
-        assert_eq!(size_of::<Sample>(), 40);
+        assert_eq!(size_of::<Sample>(), 64);
         assert_eq!(size_of::<PointLoad>(), 40);
         assert_eq!(size_of::<PointReaction>(), 72);
         assert_eq!(size_of::<ParticleRecord>(), 80);
