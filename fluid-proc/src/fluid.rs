@@ -49,9 +49,8 @@ struct Workspace {
     /// Collision impulse received by each solid particle in this step, kg m/s.
     contact: Vec<[f64; 3]>,
     vscratch: Vec<[f64; 3]>,
-    /// δv* and the right-hand side of the induced fields ([`crate::self_induced`]).
-    induced_vstar: Vec<[f64; 3]>,
-    induced_rhs: Vec<f64>,
+    /// Work arrays of the reaction-induced fields.
+    induced: self_induced::Scratch,
 }
 
 /// Room beyond an open tank face, in tank extents, before a particle counts as having left the
@@ -468,78 +467,37 @@ impl Fluid {
         // collision pairs as the step's own.
         let t1 = Instant::now();
         if !self.parts.induced.is_empty() {
-            ws.induced_vstar.resize(n, [0.0; 3]);
-            ws.induced_rhs.resize(n, 0.0);
-            let moment = &ws.moment;
-            let lambda = &self.parts.lambda;
-            let corrections = |i: usize| {
-                (prm.corrected_gradient && lambda[i] > prm.corrected_gradient_min_lambda)
-                    .then_some(moment[i])
-            };
-            let rin = self_induced::RhsInput {
-                dt,
-                alpha: ain.alpha,
-                relax_min_lambda: ain.relax_min_lambda,
-                gravity: self.gravity,
-            };
             let mut fields = std::mem::take(&mut self.parts.induced);
-            for field in &mut fields {
-                self_induced::predict(
+            let inp = self_induced::StepInputs {
+                ctx: &ctx,
+                nb: &self.nb,
+                parts: &self.parts,
+                dt,
+                mass: self.mass,
+                rhs: self_induced::RhsInput {
                     dt,
-                    self.mass,
-                    &self.parts,
-                    field,
-                    &self.parts.body_force,
-                    &mut ws.induced_vstar,
-                );
-                let any = self_induced::rhs(
-                    &ctx,
-                    &rin,
-                    &self.nb,
-                    &self.parts,
-                    &ws.induced_vstar,
-                    &ws.dirichlet,
-                    field,
-                    &mut ws.induced_rhs,
-                );
-                if any {
-                    let op = PpeOperator::new(&self.nb.row_ptr, &self.nb.col, &ws.ppe.val);
-                    ws.solver.solve(
-                        op,
-                        &ws.ppe.diag,
-                        &ws.induced_rhs,
-                        &mut field.p,
-                        prm.preconditioner,
-                        prm.ppe_tolerance,
-                        prm.ppe_max_iterations,
-                        step,
-                    )?;
-                } else {
-                    field.p.fill(0.0);
-                }
-                self_induced::correct(
-                    &ctx,
-                    &self.nb,
-                    &self.parts,
-                    corrections,
-                    dt,
-                    &ws.induced_vstar,
-                    field,
-                );
-                if collisions_on {
-                    self_induced::collide(
-                        &self.nb,
-                        &self.parts,
-                        &ws.vscratch,
-                        prm.collision_distance_over_d * self.d,
-                        prm.collision_restitution,
-                        field,
-                        &mut ws.induced_vstar,
-                    );
-                }
-                self_induced::displace(dt, &self.parts, field);
-            }
+                    alpha: ain.alpha,
+                    relax_min_lambda: ain.relax_min_lambda,
+                    gravity: self.gravity,
+                },
+                dirichlet: &ws.dirichlet,
+                corrections: &|i| {
+                    (prm.corrected_gradient
+                        && self.parts.lambda[i] > prm.corrected_gradient_min_lambda)
+                        .then_some(ws.moment[i])
+                },
+                ppe: &ws.ppe,
+                params: &prm,
+                step,
+                collisions: collisions_on.then_some(self_induced::CollisionPairs {
+                    old: &ws.vscratch,
+                    distance: prm.collision_distance_over_d * self.d,
+                    restitution: prm.collision_restitution,
+                }),
+            };
+            let done = self_induced::advance(&mut fields, &inp, &mut ws.solver, &mut ws.induced);
             self.parts.induced = fields;
+            done?;
         }
         times.rest_s += t1.elapsed().as_secs_f64();
         // The bodies' pressure forces, on the state the pressure was solved for.
@@ -778,25 +736,6 @@ impl Fluid {
         (0..=last)
             .map(|j| self.kernel.w(self.re * j as f64 / last as f64))
             .collect()
-    }
-
-    /// Keeps the reaction-induced field from now on ([`crate::self_induced`]; docs/coupling.md,
-    /// "The reaction-induced velocity"): every step then also advances the linear response to
-    /// the point reactions (one more solve with the step's PPE matrix), and [`Fluid::sample`]
-    /// reports it at each point (`PointSample::induced_velocity_m_s`). One field for all
-    /// reactions. Starts from zero (no reaction has acted yet); idempotent.
-    pub fn enable_induced_field(&mut self) {
-        if self.parts.induced.is_empty() {
-            let n = self.parts.len();
-            self.parts
-                .induced
-                .push(self_induced::InducedField::zeros(n));
-        }
-    }
-
-    /// Whether [`Fluid::enable_induced_field`] was called.
-    pub fn has_induced_field(&self) -> bool {
-        !self.parts.induced.is_empty()
     }
 
     /// The numerical parameters in use.

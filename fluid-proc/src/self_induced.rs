@@ -34,11 +34,18 @@
 
 use rayon::prelude::*;
 
-use crate::linalg3::{Sym3, dot, norm2, sub};
+use crate::error::FluidError;
+use crate::fluid::Fluid;
+use crate::linalg3::{Sym3, norm2};
 use crate::neighbours::lists::NeighbourLists;
 use crate::operators::OpContext;
+use crate::operators::collision::colliding_pair;
 use crate::operators::corrector::field_gradient;
+use crate::operators::divergence_term;
+use crate::params::IsphParams;
 use crate::particles::{ParticleKind, Particles};
+use crate::ppe::assemble::PpeSystem;
+use crate::ppe::solve::{PpeOperator, PpeSolver};
 
 /// One induced field: the velocity δv and pressure δp of the reactions of one group of members,
 /// aligned with the particles (reordered with them).
@@ -63,8 +70,129 @@ impl InducedField {
     }
 }
 
+impl Fluid {
+    /// Keeps the reaction-induced field from now on (module `self_induced`; docs/coupling.md,
+    /// "The reaction-induced velocity"): every step then also advances the linear response to
+    /// the point reactions (one more solve with the step's PPE matrix), and [`Fluid::sample`]
+    /// reports it at each point (`PointSample::induced_velocity_m_s`). One field for all
+    /// reactions. Starts from zero (no reaction has acted yet); idempotent.
+    pub fn enable_induced_field(&mut self) {
+        if self.parts.induced.is_empty() {
+            let n = self.parts.len();
+            self.parts.induced.push(InducedField::zeros(n));
+        }
+    }
+
+    /// Whether [`Fluid::enable_induced_field`] was called.
+    pub fn has_induced_field(&self) -> bool {
+        !self.parts.induced.is_empty()
+    }
+}
+
+/// What one step of the fields reads from the fluid step it follows (after that step's corrector
+/// and collisions, before its position update).
+pub(crate) struct StepInputs<'a> {
+    pub ctx: &'a OpContext<'a>,
+    pub nb: &'a NeighbourLists,
+    pub parts: &'a Particles,
+    pub dt: f64,
+    /// Particle mass ρ0 V, kg.
+    pub mass: f64,
+    pub rhs: RhsInput,
+    /// The step's Dirichlet set.
+    pub dirichlet: &'a [bool],
+    /// The corrector's renormalisation of particle i, where it renormalises.
+    pub corrections: &'a (dyn Fn(usize) -> Option<Sym3> + Sync),
+    /// The step's assembled PPE (K and its diagonal); the solver's multigrid is set up for it.
+    pub ppe: &'a PpeSystem,
+    /// Preconditioner, tolerance and iteration limit of the PPE solve.
+    pub params: &'a IsphParams,
+    pub step: u64,
+    /// The collision model's pairs of the step (`None` with the model off).
+    pub collisions: Option<CollisionPairs<'a>>,
+}
+
+/// The collision model's settings and the velocities it saw (which fix its pairs).
+pub(crate) struct CollisionPairs<'a> {
+    pub old: &'a [[f64; 3]],
+    pub distance: f64,
+    pub restitution: f64,
+}
+
+/// Work arrays kept between steps.
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    vstar: Vec<[f64; 3]>,
+    rhs: Vec<f64>,
+}
+
+/// Advances every field by one step (module docs): predictor, right-hand side, the solve with
+/// the step's K, corrector, collisions, position update.
+pub(crate) fn advance(
+    fields: &mut [InducedField],
+    inp: &StepInputs<'_>,
+    solver: &mut PpeSolver,
+    scratch: &mut Scratch,
+) -> Result<(), FluidError> {
+    let n = inp.parts.len();
+    scratch.vstar.resize(n, [0.0; 3]);
+    scratch.rhs.resize(n, 0.0);
+    for field in fields {
+        let force = &inp.parts.body_force;
+        predict(
+            inp.dt,
+            inp.mass,
+            inp.parts,
+            field,
+            force,
+            &mut scratch.vstar,
+        );
+        let (ctx, nb, parts) = (inp.ctx, inp.nb, inp.parts);
+        let any = rhs(
+            ctx,
+            &inp.rhs,
+            nb,
+            parts,
+            &scratch.vstar,
+            inp.dirichlet,
+            field,
+            &mut scratch.rhs,
+        );
+        if any {
+            let op = PpeOperator::new(&nb.row_ptr, &nb.col, &inp.ppe.val);
+            let prm = inp.params;
+            solver.solve(
+                op,
+                &inp.ppe.diag,
+                &scratch.rhs,
+                &mut field.p,
+                prm.preconditioner,
+                prm.ppe_tolerance,
+                prm.ppe_max_iterations,
+                inp.step,
+            )?;
+        } else {
+            field.p.fill(0.0);
+        }
+        correct(
+            ctx,
+            nb,
+            parts,
+            inp.corrections,
+            inp.dt,
+            &scratch.vstar,
+            field,
+        );
+        if let Some(c) = &inp.collisions {
+            collide(nb, parts, c, field, &mut scratch.vstar);
+        }
+        displace(inp.dt, parts, field);
+    }
+    Ok(())
+}
+
 /// δv* = δvⁿ + Δt f/m for the water; 0 for solid particles (held at rest, as v* − Δt g).
-pub(crate) fn predict(
+fn predict(
     dt: f64,
     mass: f64,
     parts: &Particles,
@@ -99,7 +227,7 @@ pub(crate) struct RhsInput {
 /// Dirichlet neighbours j (K has their columns zeroed); on the Dirichlet rows r_i = δp_i.
 /// Returns whether any entry is non-zero.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn rhs(
+fn rhs(
     ctx: &OpContext<'_>,
     inp: &RhsInput,
     nb: &NeighbourLists,
@@ -121,10 +249,6 @@ pub(crate) fn rhs(
         }
     });
     let dp = &field.p;
-    let div = |i: usize, a: &[[f64; 3]], b: [f64; 3], rel: [f64; 3], gf: f64| {
-        vol * gf
-            * ((b[0] - a[i][0]) * rel[0] + (b[1] - a[i][1]) * rel[1] + (b[2] - a[i][2]) * rel[2])
-    };
     out.par_iter_mut().enumerate().for_each(|(i, r)| {
         if dirichlet[i] {
             *r = dp[i];
@@ -141,9 +265,9 @@ pub(crate) fn rhs(
             let xj = parts.x[j];
             let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
             let (gf, lf) = k.grad_and_laplacian_factors(norm2(rel));
-            div_v += div(i, dvstar, dvstar[j], rel, gf);
+            div_v += divergence_term(vol, gf, dvstar[i], dvstar[j], rel);
             if relax {
-                div_x += div(i, dx, dx[j], rel, gf);
+                div_x += divergence_term(vol, gf, dx[i], dx[j], rel);
             }
             if dirichlet[j] {
                 known += 2.0 * vol * lf * dp[j];
@@ -154,10 +278,10 @@ pub(crate) fn rhs(
             let j = nb.col[e.slot as usize] as usize;
             let (gf, lf) = k.grad_and_laplacian_factors(norm2(e.rel));
             let vj = ctx.walls.mirror_velocity(near, e.mask, dvstar[j]);
-            div_v += div(i, dvstar, vj, e.rel, gf);
+            div_v += divergence_term(vol, gf, dvstar[i], vj, e.rel);
             if relax {
                 let xj = ctx.walls.mirror_velocity(near, e.mask, dx[j]);
-                div_x += div(i, dx, xj, e.rel, gf);
+                div_x += divergence_term(vol, gf, dx[i], xj, e.rel);
             }
             if dirichlet[j] {
                 known += 2.0 * vol * lf * dp[j];
@@ -170,11 +294,11 @@ pub(crate) fn rhs(
 
 /// δvⁿ⁺¹ = δv* − Δt ⟨∇δp⟩/ρ0 for the water (the corrector's gradient, renormalised where the
 /// corrector renormalises: `corrections[i]`), 0 for solid particles.
-pub(crate) fn correct(
+fn correct(
     ctx: &OpContext<'_>,
     nb: &NeighbourLists,
     parts: &Particles,
-    corrections: impl Fn(usize) -> Option<Sym3> + Sync,
+    corrections: &(dyn Fn(usize) -> Option<Sym3> + Sync),
     dt: f64,
     dvstar: &[[f64; 3]],
     field: &mut InducedField,
@@ -200,45 +324,37 @@ pub(crate) fn correct(
 /// misses the momentum the collisions hand from the particles a reaction slows to their
 /// neighbours (in a towing tank the disturbance ahead of the member then grows with the
 /// distance travelled, docs/coupling.md).
-pub(crate) fn collide(
+fn collide(
     nb: &NeighbourLists,
     parts: &Particles,
-    old: &[[f64; 3]],
-    distance: f64,
-    restitution: f64,
+    pairs: &CollisionPairs<'_>,
     field: &mut InducedField,
     scratch: &mut Vec<[f64; 3]>,
 ) {
     scratch.clear();
     scratch.extend_from_slice(&field.v);
     let dv_old = &scratch[..];
-    let (x, kind) = (&parts.x, &parts.kind);
-    let d2 = distance * distance;
+    let d2 = pairs.distance * pairs.distance;
     field.v.par_iter_mut().enumerate().for_each(|(i, dvi)| {
-        if kind[i] != ParticleKind::Fluid {
+        if parts.kind[i] != ParticleKind::Fluid {
             return;
         }
         let mut acc = [0.0; 3];
         for &j in &nb.col[nb.row(i)] {
             let j = j as usize;
-            if j == i {
+            let Some(pair) = colliding_pair(&parts.x, &parts.kind, pairs.old, i, j, d2) else {
                 continue;
-            }
-            let rel = sub(x[j], x[i]);
-            let r2 = norm2(rel);
-            if r2 >= d2 || r2 == 0.0 {
-                continue;
-            }
-            let r = r2.sqrt();
-            let n = [rel[0] / r, rel[1] / r, rel[2] / r];
-            let fluid = kind[j] == ParticleKind::Fluid;
-            let vj = if fluid { old[j] } else { [0.0; 3] };
-            if dot(sub(vj, old[i]), n) >= 0.0 {
-                continue;
-            }
-            let dj = if fluid { dv_old[j] } else { [0.0; 3] };
-            let share = if fluid { 0.5 } else { 1.0 };
-            let c = (1.0 + restitution) * share * dot(sub(dj, dv_old[i]), n);
+            };
+            let dj = if pair.fluid { dv_old[j] } else { [0.0; 3] };
+            let n = pair.n;
+            let rel = [
+                dj[0] - dv_old[i][0],
+                dj[1] - dv_old[i][1],
+                dj[2] - dv_old[i][2],
+            ];
+            let c = (1.0 + pairs.restitution)
+                * pair.share
+                * (rel[0] * n[0] + rel[1] * n[1] + rel[2] * n[2]);
             for k in 0..3 {
                 acc[k] += c * n[k];
             }
@@ -250,7 +366,7 @@ pub(crate) fn collide(
 }
 
 /// δxⁿ⁺¹ = δxⁿ + Δt δvⁿ⁺¹ (the position update of the water; solid particles stay at 0).
-pub(crate) fn displace(dt: f64, parts: &Particles, field: &mut InducedField) {
+fn displace(dt: f64, parts: &Particles, field: &mut InducedField) {
     field
         .x
         .par_iter_mut()

@@ -12,6 +12,50 @@ use crate::linalg3::{dot, norm2, sub};
 use crate::neighbours::lists::NeighbourLists;
 use crate::particles::{ParticleKind, Particles};
 
+/// A pair of which fluid particle i is one side that collides in this step: closer than the
+/// collision distance (d2 its square) and approaching at the velocities `old`.
+pub(crate) struct CollidingPair {
+    /// Unit vector from i to j.
+    pub n: [f64; 3],
+    /// (v_j − v_i)·n at `old` (negative: approaching); v_j = 0 for a solid partner.
+    pub vn: f64,
+    /// i's share of the exchange: 1/2 against water, 1 against a fixed solid partner.
+    pub share: f64,
+    /// Whether j is water.
+    pub fluid: bool,
+}
+
+/// Whether the fluid particle i and its neighbour j collide (module docs), and how.
+#[inline]
+pub(crate) fn colliding_pair(
+    x: &[[f64; 3]],
+    kind: &[ParticleKind],
+    old: &[[f64; 3]],
+    i: usize,
+    j: usize,
+    d2: f64,
+) -> Option<CollidingPair> {
+    if j == i {
+        return None;
+    }
+    let rel = sub(x[j], x[i]);
+    let r2 = norm2(rel);
+    if r2 >= d2 || r2 == 0.0 {
+        return None;
+    }
+    let r = r2.sqrt();
+    let n = [rel[0] / r, rel[1] / r, rel[2] / r];
+    let fluid = kind[j] == ParticleKind::Fluid;
+    let vj = if fluid { old[j] } else { [0.0; 3] };
+    let vn = dot(sub(vj, old[i]), n);
+    (vn < 0.0).then_some(CollidingPair {
+        n,
+        vn,
+        share: if fluid { 0.5 } else { 1.0 },
+        fluid,
+    })
+}
+
 /// Applies the collision impulses to `parts.v` (using `scratch` for the old velocities).
 /// A solid particle's entry of `solid_impulse` receives the momentum its fluid partners lose to
 /// it, −Σ m Δv_fluid (kg m/s; zero for fluid particles): the contact force on a resolved body
@@ -67,30 +111,8 @@ pub(crate) fn collide(
             let mut count = 0;
             let mut dv = [0.0; 3];
             for &j in &nb.col[nb.row(i)] {
-                let j = j as usize;
-                if j == i {
-                    continue;
-                }
-                let rel = sub(x[j], x[i]);
-                let r2 = norm2(rel);
-                if r2 >= d2 || r2 == 0.0 {
-                    continue;
-                }
-                let r = r2.sqrt();
-                let n = [rel[0] / r, rel[1] / r, rel[2] / r];
-                let vj = if kind[j] == ParticleKind::Fluid {
-                    old[j]
-                } else {
-                    [0.0; 3]
-                };
-                let vn = dot(sub(vj, old[i]), n);
-                if vn < 0.0 {
-                    let share = if kind[j] == ParticleKind::Fluid {
-                        0.5
-                    } else {
-                        1.0
-                    };
-                    let c = (1.0 + restitution) * share * vn;
+                if let Some(pair) = colliding_pair(x, kind, old, i, j as usize, d2) {
+                    let (n, c) = (pair.n, (1.0 + restitution) * pair.share * pair.vn);
                     dv[0] += c * n[0];
                     dv[1] += c * n[1];
                     dv[2] += c * n[2];

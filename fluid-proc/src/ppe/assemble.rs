@@ -18,8 +18,8 @@ use rayon::prelude::*;
 
 use crate::linalg3::norm2;
 use crate::neighbours::lists::NeighbourLists;
-use crate::operators::OpContext;
 use crate::operators::lanes::{self, LANES};
+use crate::operators::{OpContext, divergence_term};
 use crate::particles::{ParticleKind, Particles};
 use crate::simd;
 
@@ -129,12 +129,7 @@ impl PpeSystem {
                             let rel = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
                             let (gf, lf) = k.grad_and_laplacian_factors(norm2(rel));
                             *c = (2.0 * vol * lf) as MatVal;
-                            let vj = vstar[j];
-                            div += vol
-                                * gf
-                                * ((vj[0] - vi[0]) * rel[0]
-                                    + (vj[1] - vi[1]) * rel[1]
-                                    + (vj[2] - vi[2]) * rel[2]);
+                            div += divergence_term(vol, gf, vi, vstar[j], rel);
                         }
                         let mut image_source = 0.0;
                         let near = &parts.near[i];
@@ -162,11 +157,7 @@ impl PpeSystem {
                             ];
                             let m = walls.mirror_velocity(near, e.mask, vf);
                             let vj = [m[0] + inp.gdt[0], m[1] + inp.gdt[1], m[2] + inp.gdt[2]];
-                            div += vol
-                                * gf
-                                * ((vj[0] - vi[0]) * e.rel[0]
-                                    + (vj[1] - vi[1]) * e.rel[1]
-                                    + (vj[2] - vi[2]) * e.rel[2]);
+                            div += divergence_term(vol, gf, vi, vj, e.rel);
                         }
                         let mut kii = 0.0f64;
                         for (c, &j) in val.iter_mut().zip(cols) {

@@ -6,7 +6,7 @@
 //!
 //! Generated members follow the hand-written ones: every `[[member_array]]` in file order, row by
 //! row, then every `[[frame]]` in file order, member by member. Each remembers where it came from
-//! ([`Origin`]), so that a problem the schema or the validation finds with a generated member is
+//! (`Origin`), so that a problem the schema or the validation finds with a generated member is
 //! reported at the generator's key that made it (`member_array[0].member.section.width_m`, not
 //! `member[14].section.width_m`). The schema is documented in `docs/case-format.md`
 //! (`[[member_array]]`, `[[frame]]`).
