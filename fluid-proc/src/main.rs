@@ -137,7 +137,8 @@ impl IsphParticipant {
             .map_err(|e| SolverError::config(format!("key `{}`: {}", e.key, e.reason)))?;
         let mut fluid = build(lib_setup).map_err(solver_error)?;
         let c = &setup.case.coupling;
-        if c.reaction && c.sampled_velocity == SampledVelocity::Induced {
+        let asked = c.sampled_velocity == SampledVelocity::Induced || fluid.params().induced_field;
+        if c.reaction && asked {
             fluid.enable_induced_field();
         }
         let (mut probe_names, probes) = probes_of(&setup.case);

@@ -172,6 +172,12 @@ pub struct IsphParams {
     /// d = 10 mm it lowers the 5.1 peak from 16.0 to 11.2 N (docs/paper-reproduction.md), so it
     /// is not the default until that self-influence is resolved.
     pub reaction_full_support: f64,
+    /// Keep the reaction-induced field (`Fluid::enable_induced_field`, docs/coupling.md "The
+    /// reaction-induced velocity") even where the drag law does not use it, so that
+    /// `forces.csv` reports `induced_v*` in any `coupling.sampled_velocity` mode (a
+    /// diagnostic; it costs one more PPE solve per step). Default false: the field is kept only
+    /// under `sampled_velocity = "induced"`.
+    pub induced_field: bool,
     /// Safety-net distance over d: a particle closer than this to a wall after the position
     /// update is put back at this distance and its inward normal velocity removed
     /// (fluid-isph.md §4.3 item 8 suggests 0.25–0.5 d). Default 0.5: a particle stands for a
@@ -255,6 +261,7 @@ impl Default for IsphParams {
             collision_restitution: 0.2,
             max_cfl: 1.0,
             reaction_full_support: 0.0,
+            induced_field: false,
             wall_min_distance_over_d: 0.5,
             convex_edge_support: true,
             initial_jitter_over_d: 0.0,

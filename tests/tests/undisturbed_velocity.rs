@@ -30,19 +30,22 @@ struct Deficits {
     sampled: f64,
     /// The linear estimate's self-slowing (`self_slowing_m_s`).
     predicted: f64,
+    /// Of the reaction-induced velocity the fluid reported (`induced_vx_m_s`; zero unless the
+    /// fluid keeps the field).
+    induced: f64,
 }
 
-/// Runs the towed member in one mode at the particle diameter `d_m`.
-fn towed(mode: &str, d_m: f64) -> Deficits {
+/// Runs the towed member in one mode at the particle diameter `d_m`, with the `extra`
+/// overrides.
+fn towed(mode: &str, d_m: f64, extra: &[&str]) -> Deficits {
     let out = Scratch::new(&format!("towed_{mode}_{d_m}"));
-    run_ok(
-        &case("towed_thin_member"),
-        out.path(),
-        &[
-            &format!("coupling.sampled_velocity=\"{mode}\""),
-            &format!("fluid.particle_diameter_m={d_m}"),
-        ],
-    );
+    let mut set = vec![
+        format!("coupling.sampled_velocity=\"{mode}\""),
+        format!("fluid.particle_diameter_m={d_m}"),
+    ];
+    set.extend(extra.iter().map(|s| s.to_string()));
+    let set: Vec<&str> = set.iter().map(String::as_str).collect();
+    run_ok(&case("towed_thin_member"), out.path(), &set);
     // The bookkeeping stays exact in either mode (Σ reactions applied = −Σ drag).
     let s = summary(out.path());
     let imbalance = s["momentum"]["max_applied_imbalance_n"].as_f64().unwrap();
@@ -54,6 +57,7 @@ fn towed(mode: &str, d_m: f64) -> Deficits {
         used: -late_mean(&forces, "mean_vx_m_s") / TOW_M_S,
         sampled: -late_mean(&forces, "sampled_vx_m_s") / TOW_M_S,
         predicted: late_mean(&forces, "self_slowing_m_s") / TOW_M_S,
+        induced: -late_mean(&forces, "induced_vx_m_s") / TOW_M_S,
     }
 }
 
@@ -70,9 +74,21 @@ fn towed(mode: &str, d_m: f64) -> Deficits {
 /// larger drag slows the water more). Issue #16 asks for 3 %, which the quasi-steady estimate
 /// does not reach here: the disturbance in the ISPH fluid keeps growing with the distance
 /// travelled (docs/coupling.md, "Limits").
+///
+/// The paper run keeps the fluid's reaction-induced field as a diagnostic
+/// (`fluid.options.induced_field`): in still water it must account for the whole self-slowing,
+/// within 1 % of the tow speed (measured 2026-12-25: 9.46 % against 9.43 %). The slowing grows
+/// by 2.3 % of the tow speed over the averaging window through the collision model, so a field
+/// that left the model out could not follow it (docs/coupling.md).
 #[test]
 fn towed_member_sees_the_tow_speed_better_with_the_undisturbed_estimate() {
-    let paper = towed("paper", 0.01);
+    let paper = towed("paper", 0.01, &["fluid.options.induced_field=true"]);
+    assert!(
+        (paper.induced - paper.sampled).abs() < 0.01,
+        "the induced field's deficit {} against the sampled {}",
+        paper.induced,
+        paper.sampled
+    );
     assert_eq!(
         paper.used, paper.sampled,
         "the paper's form uses the sample"
@@ -84,7 +100,7 @@ fn towed_member_sees_the_tow_speed_better_with_the_undisturbed_estimate() {
         paper.predicted,
         paper.sampled
     );
-    let corrected = towed("undisturbed", 0.01);
+    let corrected = towed("undisturbed", 0.01, &[]);
     assert!(
         corrected.used < 0.065 && corrected.used < 0.65 * paper.sampled,
         "corrected deficit {} (paper {})",
@@ -102,7 +118,7 @@ fn towed_member_sees_the_tow_speed_better_with_the_undisturbed_estimate() {
 /// stronger than linear and the 3 % are not met: docs/coupling.md, "Resolution".)
 #[test]
 fn towed_member_at_coarse_resolution_sees_the_tow_speed_within_3_percent() {
-    let paper = towed("paper", 0.014);
+    let paper = towed("paper", 0.014, &[]);
     assert!(paper.sampled > 0.05, "paper deficit {}", paper.sampled);
     assert!(
         (paper.predicted - paper.sampled).abs() < 0.01,
@@ -110,7 +126,7 @@ fn towed_member_at_coarse_resolution_sees_the_tow_speed_within_3_percent() {
         paper.predicted,
         paper.sampled
     );
-    let corrected = towed("undisturbed", 0.014);
+    let corrected = towed("undisturbed", 0.014, &[]);
     assert!(
         corrected.used.abs() < 0.03,
         "corrected deficit {}",
@@ -127,7 +143,7 @@ fn towed_member_at_coarse_resolution_sees_the_tow_speed_within_3_percent() {
 /// change the flow).
 #[test]
 fn towed_member_sees_the_tow_speed_within_3_percent_with_the_induced_field() {
-    let induced = towed("induced", 0.01);
+    let induced = towed("induced", 0.01, &[]);
     assert!(
         induced.used.abs() < 0.03,
         "deficit of the velocity used {}",

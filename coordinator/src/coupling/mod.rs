@@ -37,6 +37,9 @@ pub struct MemberTotals {
     pub velocity_sum: V3,
     /// Sum of the sampled fluid velocities of the wet sub-members, m/s.
     pub sampled_velocity_sum: V3,
+    /// Sum of the velocities the reactions induced at their sampling points (the fluid's
+    /// reaction-induced field; zero where the fluid keeps none), m/s.
+    pub induced_velocity_sum: V3,
     /// Sum over the wet sub-members of the speed the member's own reactions take from their
     /// samples by the linear estimate ([`self_induced`]), m/s; NaN where the fluid declared
     /// no kernel.
@@ -58,6 +61,12 @@ impl MemberTotals {
     /// Mean sampled fluid velocity over the wet sub-members (zero if none is wet).
     pub fn mean_sampled_velocity(&self) -> V3 {
         self.mean_of(&self.sampled_velocity_sum)
+    }
+
+    /// Mean reaction-induced velocity at the sampling points of the wet sub-members (zero if
+    /// none is wet or the fluid keeps no induced field).
+    pub fn mean_induced_velocity(&self) -> V3 {
+        self.mean_of(&self.induced_velocity_sum)
     }
 
     /// Mean estimated self-slowing over the wet sub-members (zero if none is wet, NaN if not
@@ -174,6 +183,8 @@ struct Wet {
     sub: usize,
     /// Sampled fluid velocity, m/s.
     sampled: V3,
+    /// The reaction-induced velocity the fluid reported at the sampling point, m/s.
+    induced: V3,
     /// λ_min at its sampling point.
     lambda: f64,
     /// Relative velocity the drag law uses (sampled, then corrected), m/s.
@@ -445,6 +456,7 @@ impl CouplingModel {
             };
             total.velocity_sum += used;
             total.sampled_velocity_sum += w.sampled;
+            total.induced_velocity_sum += w.induced;
             total.self_slowing_sum += w.slowing;
             total.wet += 1;
             total.wet_length += f.wet_length;
@@ -538,6 +550,7 @@ impl CouplingModel {
             s.wet.push(Wet {
                 sub: i,
                 sampled: v,
+                induced,
                 lambda: sample.lambda_min,
                 v_rel,
                 force,

@@ -63,6 +63,9 @@ fn headers(probe_names: &[String]) -> [Vec<String>; 3] {
             "sampled_vy_m_s",
             "sampled_vz_m_s",
             "self_slowing_m_s",
+            "induced_vx_m_s",
+            "induced_vy_m_s",
+            "induced_vz_m_s",
         ]
         .map(String::from),
     );
@@ -306,6 +309,7 @@ impl Outputs {
             let f = t.drag + t.buoyancy;
             let v = t.mean_velocity();
             let vs = t.mean_sampled_velocity();
+            let vi = t.mean_induced_velocity();
             let cells = [
                 Cell::Num(time_s),
                 Cell::Text(&self.members.names[i]),
@@ -327,6 +331,9 @@ impl Outputs {
                 Cell::Num(vs.y),
                 Cell::Num(vs.z),
                 Cell::Num(t.mean_self_slowing()),
+                Cell::Num(vi.x),
+                Cell::Num(vi.y),
+                Cell::Num(vi.z),
             ];
             self.forces
                 .row(&cells)
