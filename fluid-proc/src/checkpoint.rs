@@ -17,7 +17,7 @@
 //!   by the next step's statistics);
 //! - the Verlet state (`neighbours::verlet`): the positions of the last sort and search (x_ref),
 //!   whether the next step must search, and the search count;
-//! - the reaction-induced fields (`crate::self_induced`: δv, δx, δp in the particle order),
+//! - the reaction-induced field (`crate::self_induced`: δv, δx, δp in the particle order),
 //!   when the run keeps them.
 //!
 //! Rebuilt by [`Fluid::new`] from the case: walls, grid, kernel, parameters, the lattice sums,
@@ -90,11 +90,11 @@ struct FluidState<'a> {
     x_ref: Cow<'a, [[f64; 3]]>,
     search_next: bool,
     searches: u64,
-    /// The reaction-induced fields: (δv, δx, δp) each (format 2).
-    induced: Vec<InducedState<'a>>,
+    /// The reaction-induced field (δv, δx, δp), when kept (format 2).
+    induced: Option<InducedState<'a>>,
 }
 
-/// One reaction-induced field of [`FluidState`].
+/// The reaction-induced field of [`FluidState`].
 #[derive(Debug, Serialize, Deserialize)]
 struct InducedState<'a> {
     v: Cow<'a, [[f64; 3]]>,
@@ -149,15 +149,11 @@ impl Fluid {
             x_ref: Cow::Borrowed(x_ref),
             search_next,
             searches: self.verlet.searches,
-            induced: p
-                .induced
-                .iter()
-                .map(|f| InducedState {
-                    v: Cow::Borrowed(&f.v),
-                    x: Cow::Borrowed(&f.x),
-                    p: Cow::Borrowed(&f.p),
-                })
-                .collect(),
+            induced: p.induced.as_ref().map(|f| InducedState {
+                v: Cow::Borrowed(&f.v),
+                x: Cow::Borrowed(&f.x),
+                p: Cow::Borrowed(&f.p),
+            }),
         };
         protocol::codec::append_bytes(&state, out)
             .map_err(|e| refused(format!("cannot encode the fluid state: {e}")))
@@ -208,14 +204,11 @@ impl Fluid {
         parts.id = id.into_owned();
         parts.kind = kind.into_owned();
         parts.rho_hat = rho_hat.into_owned();
-        parts.induced = induced
-            .into_iter()
-            .map(|f| InducedField {
-                v: f.v.into_owned(),
-                x: f.x.into_owned(),
-                p: f.p.into_owned(),
-            })
-            .collect();
+        parts.induced = induced.map(|f| InducedField {
+            v: f.v.into_owned(),
+            x: f.x.into_owned(),
+            p: f.p.into_owned(),
+        });
         parts.body_force.fill([0.0; 3]);
         for (i, force) in reactions {
             let slot = parts.body_force.get_mut(i as usize).ok_or_else(|| {

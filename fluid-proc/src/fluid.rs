@@ -167,7 +167,7 @@ impl Fluid {
             body_force: vec![[0.0; 3]; n],
             rho_hat: vec![rho0; n],
             near: vec![Default::default(); n],
-            induced: Vec::new(),
+            induced: None,
         };
         let mut cells = CellList::default();
         cells.rebuild(&grid, &mut parts);
@@ -466,8 +466,7 @@ impl Fluid {
         // The reaction-induced field (crate::self_induced), on the same K, multigrid and
         // collision pairs as the step's own.
         let t1 = Instant::now();
-        if !self.parts.induced.is_empty() {
-            let mut fields = std::mem::take(&mut self.parts.induced);
+        if let Some(mut field) = self.parts.induced.take() {
             let inp = self_induced::StepInputs {
                 ctx: &ctx,
                 nb: &self.nb,
@@ -495,8 +494,8 @@ impl Fluid {
                     restitution: prm.collision_restitution,
                 }),
             };
-            let done = self_induced::advance(&mut fields, &inp, &mut ws.solver, &mut ws.induced);
-            self.parts.induced = fields;
+            let done = self_induced::advance(&mut field, &inp, &mut ws.solver, &mut ws.induced);
+            self.parts.induced = Some(field);
             done?;
         }
         times.rest_s += t1.elapsed().as_secs_f64();

@@ -33,9 +33,8 @@ pub(crate) struct Particles {
     pub rho_hat: Vec<f64>,
     /// Walls within r_e (valid for the current positions).
     pub near: Vec<NearPlanes>,
-    /// The reaction-induced fields of [`crate::self_induced`], one per group of members (empty
-    /// when no coupling asks for them).
-    pub induced: Vec<InducedField>,
+    /// The reaction-induced field of [`crate::self_induced`] (one for all reactions), when kept.
+    pub induced: Option<InducedField>,
 }
 
 /// Scratch buffers for the reorder (kept to avoid per-step allocation).
@@ -75,7 +74,7 @@ impl Particles {
         permute(&mut self.free_surface, &mut s.b, perm);
         permute(&mut self.id, &mut s.u, perm);
         permute(&mut self.kind, &mut s.k, perm);
-        for field in &mut self.induced {
+        if let Some(field) = &mut self.induced {
             permute(&mut field.v, &mut s.v3, perm);
             permute(&mut field.x, &mut s.v3, perm);
             permute(&mut field.p, &mut s.f, perm);

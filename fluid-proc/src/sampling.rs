@@ -198,7 +198,7 @@ impl Fluid {
         let mut m: Sym3 = [0.0; 6];
         let mut count = 0;
         // The reaction-induced field (`crate::self_induced`), interpolated like the velocity.
-        let induced = self.parts.induced.first();
+        let induced = self.parts.induced.as_ref();
         let mut sdv = [0.0; 3];
         self.for_each_support(x, |j, rel, mask| {
             let r = norm2(rel).sqrt();

@@ -47,8 +47,8 @@ use crate::particles::{ParticleKind, Particles};
 use crate::ppe::assemble::PpeSystem;
 use crate::ppe::solve::{PpeOperator, PpeSolver};
 
-/// One induced field: the velocity δv and pressure δp of the reactions of one group of members,
-/// aligned with the particles (reordered with them).
+/// The induced field: the velocity δv, displacement δx and pressure δp of all the point
+/// reactions, aligned with the particles (reordered with them).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct InducedField {
     /// δv, m/s.
@@ -77,19 +77,18 @@ impl Fluid {
     /// reports it at each point (`PointSample::induced_velocity_m_s`). One field for all
     /// reactions. Starts from zero (no reaction has acted yet); idempotent.
     pub fn enable_induced_field(&mut self) {
-        if self.parts.induced.is_empty() {
-            let n = self.parts.len();
-            self.parts.induced.push(InducedField::zeros(n));
+        if self.parts.induced.is_none() {
+            self.parts.induced = Some(InducedField::zeros(self.parts.len()));
         }
     }
 
     /// Whether [`Fluid::enable_induced_field`] was called.
     pub fn has_induced_field(&self) -> bool {
-        !self.parts.induced.is_empty()
+        self.parts.induced.is_some()
     }
 }
 
-/// What one step of the fields reads from the fluid step it follows (after that step's corrector
+/// What one step of the field reads from the fluid step it follows (after that step's corrector
 /// and collisions, before its position update).
 pub(crate) struct StepInputs<'a> {
     pub ctx: &'a OpContext<'a>,
@@ -126,10 +125,10 @@ pub(crate) struct Scratch {
     rhs: Vec<f64>,
 }
 
-/// Advances every field by one step (module docs): predictor, right-hand side, the solve with
+/// Advances the field by one step (module docs): predictor, right-hand side, the solve with
 /// the step's K, corrector, collisions, position update.
 pub(crate) fn advance(
-    fields: &mut [InducedField],
+    field: &mut InducedField,
     inp: &StepInputs<'_>,
     solver: &mut PpeSolver,
     scratch: &mut Scratch,
@@ -137,57 +136,55 @@ pub(crate) fn advance(
     let n = inp.parts.len();
     scratch.vstar.resize(n, [0.0; 3]);
     scratch.rhs.resize(n, 0.0);
-    for field in fields {
-        let force = &inp.parts.body_force;
-        predict(
-            inp.dt,
-            inp.mass,
-            inp.parts,
-            field,
-            force,
-            &mut scratch.vstar,
-        );
-        let (ctx, nb, parts) = (inp.ctx, inp.nb, inp.parts);
-        let any = rhs(
-            ctx,
-            &inp.rhs,
-            nb,
-            parts,
-            &scratch.vstar,
-            inp.dirichlet,
-            field,
-            &mut scratch.rhs,
-        );
-        if any {
-            let op = PpeOperator::new(&nb.row_ptr, &nb.col, &inp.ppe.val);
-            let prm = inp.params;
-            solver.solve(
-                op,
-                &inp.ppe.diag,
-                &scratch.rhs,
-                &mut field.p,
-                prm.preconditioner,
-                prm.ppe_tolerance,
-                prm.ppe_max_iterations,
-                inp.step,
-            )?;
-        } else {
-            field.p.fill(0.0);
-        }
-        correct(
-            ctx,
-            nb,
-            parts,
-            inp.corrections,
-            inp.dt,
-            &scratch.vstar,
-            field,
-        );
-        if let Some(c) = &inp.collisions {
-            collide(nb, parts, c, field, &mut scratch.vstar);
-        }
-        displace(inp.dt, parts, field);
+    let force = &inp.parts.body_force;
+    predict(
+        inp.dt,
+        inp.mass,
+        inp.parts,
+        field,
+        force,
+        &mut scratch.vstar,
+    );
+    let (ctx, nb, parts) = (inp.ctx, inp.nb, inp.parts);
+    let any = rhs(
+        ctx,
+        &inp.rhs,
+        nb,
+        parts,
+        &scratch.vstar,
+        inp.dirichlet,
+        field,
+        &mut scratch.rhs,
+    );
+    if any {
+        let op = PpeOperator::new(&nb.row_ptr, &nb.col, &inp.ppe.val);
+        let prm = inp.params;
+        solver.solve(
+            op,
+            &inp.ppe.diag,
+            &scratch.rhs,
+            &mut field.p,
+            prm.preconditioner,
+            prm.ppe_tolerance,
+            prm.ppe_max_iterations,
+            inp.step,
+        )?;
+    } else {
+        field.p.fill(0.0);
     }
+    correct(
+        ctx,
+        nb,
+        parts,
+        inp.corrections,
+        inp.dt,
+        &scratch.vstar,
+        field,
+    );
+    if let Some(c) = &inp.collisions {
+        collide(nb, parts, c, field, &mut scratch.vstar);
+    }
+    displace(inp.dt, parts, field);
     Ok(())
 }
 

@@ -335,7 +335,15 @@ fn induced_field_restarts_bit_for_bit() {
         3,
         Reactions::FixedInduced,
     );
-    let moved = f.parts.induced[0].v.iter().flatten().any(|c| *c != 0.0);
+    let moved = f
+        .parts
+        .induced
+        .as_ref()
+        .unwrap()
+        .v
+        .iter()
+        .flatten()
+        .any(|c| *c != 0.0);
     assert!(moved, "the reactions induced no velocity");
 }
 

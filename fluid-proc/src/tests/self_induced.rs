@@ -25,7 +25,7 @@ fn pushed(f_n: f64, steps: usize, induced: bool) -> (Fluid, f64, f64) {
     }
     let (mut diff, mut vmax) = (0.0f64, 0.0f64);
     if induced {
-        let dv = &f.parts.induced[0].v;
+        let dv = &f.parts.induced.as_ref().unwrap().v;
         for (i, v) in f.parts.v.iter().enumerate() {
             let d = [v[0] - dv[i][0], v[1] - dv[i][1], v[2] - dv[i][2]];
             diff = diff.max(norm2(d).sqrt());
