@@ -49,6 +49,7 @@ fn setup(d: f64, pre: PreconditionerKind) -> FluidSetup {
             initial_velocity_m_s: [0.0; 3],
         }],
         resolved_bodies: vec![],
+        wave_makers: vec![],
         params: IsphParams {
             preconditioner: pre,
             multigrid_cycle: match std::env::var("BENCH_CYCLE").as_deref() {

@@ -224,6 +224,8 @@ impl Fluid {
             b.contact_n = contact;
         }
         f.time = s.time_s;
+        // The pistons where they were (the walls of `Fluid::new` stand at t = 0).
+        f.walls.move_to(f.time);
         f.step = s.step;
         f.initial_volume = s.initial_volume_m3;
         f.sample_bounds

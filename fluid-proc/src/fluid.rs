@@ -299,6 +299,10 @@ impl Fluid {
         let mut times = PhaseTimes::default();
         let n = self.parts.len();
         let prm = self.params.clone();
+        // The pistons' velocity and acceleration over this step (their faces are at X(t)).
+        if self.walls.has_moving_faces() {
+            self.walls.prepare_step(self.time, dt);
+        }
         let t0 = Instant::now();
         let reuse = self.verlet.take_reuse();
         self.search_neighbours(!reuse);
@@ -511,8 +515,12 @@ impl Fluid {
                 pressure[q.body].secondary = self.face_integral(q);
             }
         }
-        // Position update (symplectic: new velocity) and the wall safety net.
-        // A walled body receives what its faces' safety net takes from the water.
+        // Position update (symplectic: new velocity) and the wall safety net, against the
+        // walls at t + Δt (the pistons moved on). A walled body receives what its faces'
+        // safety net takes from the water.
+        if self.walls.has_moving_faces() {
+            self.walls.move_to(self.time + dt);
+        }
         let walls = &self.walls;
         let periodic = self.grid.periodic;
         let mass = self.mass;

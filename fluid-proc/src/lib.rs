@@ -48,6 +48,7 @@ mod simd;
 mod state_check;
 mod stats;
 mod walls;
+mod wave_gauge;
 
 pub use error::FluidError;
 pub use fluid::{BodyForce, Fluid};
@@ -60,7 +61,7 @@ pub use ppe::solve::PpeReport;
 pub use reactions::ReactionSummary;
 pub use sampling::PointSample;
 pub use setup::{
-    BodyBoundary, BoxFaces, BoxObstacle, BoxWalls, FluidSetup, ResolvedBody, WallPolygon,
-    WaterBlock,
+    BodyBoundary, BoxFaces, BoxObstacle, BoxWalls, FluidSetup, ResolvedBody, SolitaryWave,
+    TankFace, WallPolygon, WaterBlock, WaveMaker,
 };
 pub use stats::{PhaseTimes, StepStats};

@@ -29,6 +29,7 @@ const OPTIONS: &str = "fluid.options";
 enum Probe {
     SurgeFront,
     ColumnHeight(f64),
+    WaterLevel([f64; 2]),
     Pressure([f64; 3]),
     FacePressure([f64; 3]),
     Velocity([f64; 3], Component),
@@ -91,6 +92,7 @@ fn setup_of(case: &Case) -> Result<FluidSetup, CheckError> {
             })
             .collect(),
         resolved_bodies: f.resolved_bodies.clone(),
+        wave_makers: f.wave_makers.clone(),
         params,
     })
 }
@@ -112,6 +114,7 @@ fn probes_of(case: &Case) -> (Vec<String>, Vec<Probe>) {
         let probe = match &p.kind {
             ProbeKind::SurgeFront => Probe::SurgeFront,
             ProbeKind::ColumnHeight { x_max_m } => Probe::ColumnHeight(*x_max_m),
+            ProbeKind::WaterLevel { position_m } => Probe::WaterLevel(*position_m),
             ProbeKind::Pressure { position_m } => Probe::Pressure(*position_m),
             ProbeKind::FacePressure { position_m, .. } => Probe::FacePressure(*position_m),
             ProbeKind::Velocity {
@@ -208,6 +211,7 @@ impl Participant for IsphParticipant {
             out.push(match p {
                 Probe::SurgeFront => self.fluid.surge_front_x_m(),
                 Probe::ColumnHeight(x) => self.fluid.column_height_m(*x),
+                Probe::WaterLevel(at) => self.fluid.water_level_m(*at),
                 Probe::Pressure(at) => self.fluid.pressure_at(*at),
                 Probe::FacePressure(at) => self.fluid.water_pressure_at(*at),
                 Probe::Velocity(at, c) => {

@@ -268,6 +268,11 @@ impl Fluid {
         let kind = &self.parts.kind;
         let mut s = 0.0;
         let mut sp = 0.0;
+        let moving = self.walls.has_moving_faces().then(|| {
+            let mut x = point;
+            self.grid.periodic.wrap(&mut x);
+            self.walls.near_planes(self.grid.cell_of(x), x)
+        });
         self.for_each_support(point, |j, rel, mask| {
             if water_only && kind[j] != ParticleKind::Fluid {
                 return;
@@ -285,11 +290,15 @@ impl Fluid {
                         self.parts.x[j]
                     };
                     let shift = sub(img, xj);
+                    // Across a piston: ρ0 (g − a_w) (`Walls::image_acceleration`).
+                    let g = match (&moving, mask) {
+                        (Some(near), Some(m)) => {
+                            sub(self.gravity, self.walls.image_acceleration(near, m))
+                        }
+                        _ => self.gravity,
+                    };
                     self.parts.p[j]
-                        + self.rho0
-                            * (self.gravity[0] * shift[0]
-                                + self.gravity[1] * shift[1]
-                                + self.gravity[2] * shift[2])
+                        + self.rho0 * (g[0] * shift[0] + g[1] * shift[1] + g[2] * shift[2])
                 }
             };
             s += w;

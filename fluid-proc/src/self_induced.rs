@@ -274,10 +274,11 @@ fn rhs(
         for e in &nb.img[nb.img_row(i)] {
             let j = nb.col[e.slot as usize] as usize;
             let (gf, lf) = k.grad_and_laplacian_factors(norm2(e.rel));
-            let vj = ctx.walls.mirror_velocity(near, e.mask, dvstar[j]);
+            // The walls' own motion drives the fluid, not this field: a fixed-wall mirror.
+            let vj = ctx.walls.reflect_vector(near, e.mask, dvstar[j]);
             div_v += divergence_term(vol, gf, dvstar[i], vj, e.rel);
             if relax {
-                let xj = ctx.walls.mirror_velocity(near, e.mask, dx[j]);
+                let xj = ctx.walls.reflect_vector(near, e.mask, dx[j]);
                 div_x += divergence_term(vol, gf, dx[i], xj, e.rel);
             }
             if dirichlet[j] {

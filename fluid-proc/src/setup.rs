@@ -118,6 +118,10 @@ pub struct WaterBlock {
 /// inside it are not created. The case file's `[[fluid.resolved_body]]` type, reused as it is.
 pub use protocol::case::{BodyBoundary, ResolvedBody};
 
+/// A piston wave maker: a side face of the tank moving along its inward normal
+/// (`crate::walls::piston`). The case file's `[[fluid.wave_maker]]` type, reused as it is.
+pub use protocol::case::{SolitaryWave, TankFace, WaveMaker};
+
 /// Everything the solver needs, as plain data.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -146,6 +150,9 @@ pub struct FluidSetup {
     /// Resolved bodies (PMS reference).
     #[serde(default)]
     pub resolved_bodies: Vec<ResolvedBody>,
+    /// Piston wave makers.
+    #[serde(default)]
+    pub wave_makers: Vec<WaveMaker>,
     /// Numerics.
     #[serde(default)]
     pub params: IsphParams,
@@ -179,6 +186,48 @@ fn check_box(name: &str, min: [f64; 3], max: [f64; 3]) -> Result<(), FluidError>
         ));
     }
     Ok(())
+}
+
+/// A wave maker's displacement table: two or more nodes, times finite and strictly
+/// increasing, displacements finite, the first 0 and none negative; its largest displacement.
+fn check_table(name: &str, t: &[f64], x: &[f64]) -> Result<f64, FluidError> {
+    if t.len() != x.len() {
+        return Err(invalid(
+            &format!("{name}.displacement_m"),
+            x.len(),
+            &format!("needs one value per time_s entry ({})", t.len()),
+        ));
+    }
+    if t.len() < 2 {
+        return Err(invalid(
+            &format!("{name}.time_s"),
+            t.len(),
+            "needs at least two entries",
+        ));
+    }
+    if let Some(k) = (0..t.len()).find(|&k| !t[k].is_finite() || (k > 0 && t[k] <= t[k - 1])) {
+        return Err(invalid(
+            &format!("{name}.time_s[{k}]"),
+            t[k],
+            "times must be finite and strictly increasing",
+        ));
+    }
+    if let Some(k) = (0..x.len()).find(|&k| !x[k].is_finite() || x[k] < 0.0) {
+        return Err(invalid(
+            &format!("{name}.displacement_m[{k}]"),
+            x[k],
+            "must be finite and >= 0 (into the tank; the piston may not leave it: move the \
+             tank face out and add the offset to the table)",
+        ));
+    }
+    if x[0] != 0.0 {
+        return Err(invalid(
+            &format!("{name}.displacement_m[0]"),
+            x[0],
+            "the piston starts at the tank face: the first displacement must be 0",
+        ));
+    }
+    Ok(x.iter().fold(0.0, |a: f64, &b| a.max(b)))
 }
 
 fn inside_box(x: [f64; 3], min: [f64; 3], max: [f64; 3]) -> bool {
@@ -258,6 +307,22 @@ impl FluidSetup {
                 "cfl",
                 p.max_cfl * self.particle_diameter_m / front,
             ));
+        }
+        // A piston drags the water beside it at its own speed.
+        for (i, w) in self.wave_makers.iter().enumerate() {
+            let speed = crate::walls::piston::PistonMotion::of(w, g).max_speed();
+            let max_dt = p.max_cfl * self.particle_diameter_m / speed;
+            if speed > 0.0 && dt > max_dt {
+                return Err(invalid(
+                    &format!("wave_makers[{i}]"),
+                    speed,
+                    &format!(
+                        "the piston moves at up to {speed:.4} m/s: dt = {dt:e} s exceeds the \
+                         CFL stability limit max_cfl d / U = {max_dt:e} s (slow the piston or \
+                         shorten the step)"
+                    ),
+                ));
+            }
         }
         Ok(())
     }
@@ -453,7 +518,135 @@ impl FluidSetup {
                 ));
             }
         }
+        self.validate_wave_makers()?;
         Ok(())
+    }
+
+    /// `wave_makers`: each on a closed side face, at most one per face, a table or a solitary
+    /// wave; the piston starts at the face, never leaves the tank and stays r_e clear of what
+    /// stands in the tank (its face is an infinite plane to the wall images).
+    fn validate_wave_makers(&self) -> Result<(), FluidError> {
+        let t = &self.tank;
+        let d = self.particle_diameter_m;
+        let re = self.params.influence_radius_over_d * d;
+        let closed = t.closed_faces();
+        for (i, w) in self.wave_makers.iter().enumerate() {
+            let name = format!("wave_makers[{i}]");
+            let k = w.face.index();
+            let axis = k / 2;
+            if !closed[k] {
+                return Err(invalid(
+                    &format!("{name}.face"),
+                    w.face.name(),
+                    "is not a wall of the tank (a periodic axis has none)",
+                ));
+            }
+            if self.wave_makers[..i].iter().any(|o| o.face == w.face) {
+                return Err(invalid(
+                    &format!("{name}.face"),
+                    w.face.name(),
+                    "has a wave maker already",
+                ));
+            }
+            let stroke = match (
+                &w.solitary,
+                w.time_s.is_empty() && w.displacement_m.is_empty(),
+            ) {
+                (Some(_), false) => {
+                    return Err(invalid(
+                        &name,
+                        "solitary and time_s/displacement_m",
+                        "give either a table or a solitary wave, not both",
+                    ));
+                }
+                (None, true) => {
+                    return Err(invalid(
+                        &name,
+                        "neither",
+                        "needs a table (time_s, displacement_m) or a solitary wave",
+                    ));
+                }
+                (Some(s), true) => self.check_solitary(&name, s)?,
+                (None, false) => check_table(&name, &w.time_s, &w.displacement_m)?,
+            };
+            let length = t.max_m[axis] - t.min_m[axis];
+            let room = length - 2.0 * re;
+            if stroke > room {
+                return Err(invalid(
+                    &format!("{name}.displacement_m"),
+                    stroke,
+                    &format!(
+                        "the piston would come within r_e of the opposite face: at most {room} m"
+                    ),
+                ));
+            }
+            // What stands in the tank must stay r_e clear of the swept region.
+            let swept = |min: [f64; 3], max: [f64; 3]| {
+                if k % 2 == 0 {
+                    min[axis] < t.min_m[axis] + stroke + re
+                } else {
+                    max[axis] > t.max_m[axis] - stroke - re
+                }
+            };
+            let boxes = self
+                .obstacles
+                .iter()
+                .map(|o| (o.min_m, o.max_m))
+                .chain(self.resolved_bodies.iter().map(|b| (b.min_m, b.max_m)));
+            if let Some((min, max)) = boxes.into_iter().find(|(a, b)| swept(*a, *b)) {
+                return Err(invalid(
+                    &name,
+                    (min, max),
+                    "an obstacle or resolved body stands within r_e of the piston's stroke",
+                ));
+            }
+            if !self.polygons.is_empty() {
+                return Err(invalid(
+                    "polygons",
+                    self.polygons.len(),
+                    "wall polygons are not supported with a wave maker",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A solitary wave's height and depth; its stroke (the long-time 2H/(k h), Goring 1978).
+    fn check_solitary(&self, name: &str, s: &SolitaryWave) -> Result<f64, FluidError> {
+        let key = |k: &str| format!("{name}.solitary.{k}");
+        if !(s.depth_m.is_finite() && s.depth_m > 0.0) {
+            return Err(invalid(
+                &key("depth_m"),
+                s.depth_m,
+                "must be finite and > 0",
+            ));
+        }
+        // Beyond H/h ≈ 0.78 a solitary wave breaks (McCowan 1894); Goring's first-order wave
+        // is a poor fit well before that (his experiments reach H/h = 0.6).
+        if !(s.height_m.is_finite() && s.height_m > 0.0 && s.height_m <= 0.6 * s.depth_m) {
+            return Err(invalid(
+                &key("height_m"),
+                s.height_m,
+                "must be > 0 and at most 0.6 depth_m (Goring's first-order wave)",
+            ));
+        }
+        if !(s.start_s.is_finite() && s.start_s >= 0.0) {
+            return Err(invalid(
+                &key("start_s"),
+                s.start_s,
+                "must be finite and >= 0",
+            ));
+        }
+        let g = self.gravity_m_s2.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if g <= 0.0 {
+            return Err(invalid(
+                &key("height_m"),
+                s.height_m,
+                "a solitary wave needs gravity",
+            ));
+        }
+        let k = (3.0 * s.height_m / (4.0 * s.depth_m.powi(3))).sqrt();
+        Ok(2.0 * s.height_m / (k * s.depth_m))
     }
 
     /// The boxes whose faces are walls (mirror images, safety net, thin-wall blocking): the

@@ -80,6 +80,7 @@ fn falling_column(duct: Duct, slip_ratio: f64) -> FluidSetup {
             initial_velocity_m_s: [0.0; 3],
         }],
         resolved_bodies: vec![],
+        wave_makers: vec![],
         params: IsphParams {
             slip_ratio,
             ..IsphParams::default()

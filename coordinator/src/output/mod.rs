@@ -568,6 +568,7 @@ pub fn probe_label(name: &str, kind: Option<&ProbeKind>) -> String {
     match kind {
         Some(ProbeKind::SurgeFront) => "surge front position x (m)".into(),
         Some(ProbeKind::ColumnHeight { .. }) => "water column height (m)".into(),
+        Some(ProbeKind::WaterLevel { .. }) => "water level z (m)".into(),
         Some(ProbeKind::Pressure { .. }) => "pressure (Pa)".into(),
         Some(ProbeKind::FacePressure { .. }) => "pressure on the body face (Pa)".into(),
         Some(ProbeKind::Velocity { component, .. }) => {

@@ -8,6 +8,7 @@ use protocol::case::{Case, ProbeKind, SampledVelocity};
 use crate::case_file::CaseError;
 
 pub mod limits;
+mod wave_makers;
 
 /// Collects problems as (key, reason) pairs.
 struct Problems {
@@ -106,6 +107,7 @@ pub fn validate(case: &Case, file: &str) -> Vec<CaseError> {
     run_and_physics(case, &mut p);
     tank_and_obstacles(case, &mut p);
     periodic(case, &mut p);
+    wave_makers::wave_makers(case, &mut p);
     fluid(case, &mut p);
     structure(case, &mut p);
     coupling(case, &mut p);
@@ -676,6 +678,16 @@ fn probes(case: &Case, p: &mut Problems) {
                 face_pressure_problems(p, &key, case, body, *position_m)
             }
             ProbeKind::ColumnHeight { x_max_m } => p.positive(format!("{key}.x_max_m"), *x_max_m),
+            ProbeKind::WaterLevel { position_m: [x, y] } => {
+                let (min, max) = (case.tank.min_m, case.tank.max_m);
+                let inside = |v: f64, k: usize| v.is_finite() && v >= min[k] && v <= max[k];
+                if !(inside(*x, 0) && inside(*y, 1)) {
+                    p.add(
+                        format!("{key}.position_m"),
+                        format!("[{x}, {y}] is outside the tank's floor {min:?}–{max:?}"),
+                    );
+                }
+            }
             ProbeKind::SurgeFront => {}
         }
     }
@@ -760,6 +772,45 @@ mod tests {
         assert_eq!(two.len(), 1, "{two:?}");
         assert_eq!(two[0].key, "coupling.sampled_velocity");
         assert!(two[0].reason.contains("has 2"), "{}", two[0].reason);
+    }
+
+    /// A member in the region a piston sweeps (plus r_e) is refused; the `water_level` gauge
+    /// must stand over the tank's floor.
+    #[test]
+    fn wave_makers_keep_clear_of_members_and_gauges_stand_in_the_tank() {
+        let piston = |stroke: f64| {
+            move |s: &str| {
+                format!(
+                    "{s}[[fluid.wave_maker]]
+face = \"x_min\"
+time_s = [0.0, 1.0]
+\
+                     displacement_m = [0.0, {stroke}]
+"
+                )
+            }
+        };
+        // The member at x = 0.7: a 0.6 m stroke leaves 0.1 m > r_e = 0.024 m; 0.68 m does not.
+        assert!(problems(piston(0.6)).is_empty());
+        let near = problems(piston(0.68));
+        assert_eq!(near.len(), 1, "{near:?}");
+        assert_eq!(near[0].key, "member[0]");
+        assert!(near[0].reason.contains("fluid.wave_maker[0]"), "{near:?}");
+        let gauge = |at: &str| {
+            problems(|s| {
+                format!(
+                    "{s}[[probe]]
+name = \"g\"
+kind = \"water_level\"
+position_m = {at}
+"
+                )
+            })
+        };
+        assert!(gauge("[0.5, 0.25]").is_empty());
+        let out = gauge("[1.5, 0.25]");
+        assert_eq!(out.len(), 1, "{out:?}");
+        assert_eq!(out[0].key, "probe[0].position_m");
     }
 
     /// `tank.periodic`: the axes and what may stand near a periodic face.

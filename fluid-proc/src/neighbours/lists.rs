@@ -191,16 +191,20 @@ fn push_images(
     j: usize,
 ) {
     let weightless = parts.kind[j] != ParticleKind::Fluid;
+    let moving = walls.has_moving_faces();
     walls.for_each_image(xi, ni, xj, &parts.near[j], |mask, rel, im| {
+        // Across an accelerating wall (a piston) the continuation is ρ0 (g − a_w)
+        // (`Walls::image_acceleration`).
+        let g = if moving {
+            sub(gravity, walls.image_acceleration(ni, mask))
+        } else {
+            gravity
+        };
         img.push(ImageEntry {
             slot,
             mask,
             rel,
-            gshift: if weightless {
-                0.0
-            } else {
-                dot(gravity, sub(im, xj))
-            },
+            gshift: if weightless { 0.0 } else { dot(g, sub(im, xj)) },
         });
     });
 }

@@ -97,6 +97,15 @@ fn state_bits(f: &Fluid) -> Vec<(&'static str, Vec<u64>)> {
             "probes",
             vec![f.surge_front_x_m().to_bits(), f.volume_m3().to_bits()],
         ),
+        (
+            "walls",
+            f.walls
+                .faces
+                .iter()
+                .flat_map(|w| [w.point[0], w.point[1], w.point[2], w.speed, w.accel])
+                .map(f64::to_bits)
+                .collect(),
+        ),
     ]
 }
 
@@ -345,6 +354,28 @@ fn induced_field_restarts_bit_for_bit() {
         .flatten()
         .any(|c| *c != 0.0);
     assert!(moved, "the reactions induced no velocity");
+}
+
+/// (e) A piston wave maker on the column's wall (x_min), in motion at the save: the restored
+/// walls stand where the piston was (`Walls::move_to` of the restore) and the run continues bit
+/// for bit.
+#[test]
+fn moving_piston_restarts_bit_for_bit() {
+    let mut setup = dam_break(0.02, SKIN, None);
+    setup.wave_makers.push(crate::setup::WaveMaker {
+        face: crate::setup::TankFace::XMin,
+        time_s: vec![0.0, 0.5, 1.0],
+        displacement_m: vec![0.0, 0.05, 0.1],
+        solitary: None,
+    });
+    let (_, f) = restart_bit_for_bit(setup, 4, SaveAt::BetweenSearches, 3, Reactions::None);
+    let piston = f
+        .walls
+        .faces
+        .iter()
+        .find(|w| w.normal == [1.0, 0.0, 0.0])
+        .unwrap();
+    assert!(piston.point[0] > 0.0 && piston.speed > 0.0, "{piston:?}");
 }
 
 fn refusal(setup: FluidSetup, bytes: &[u8]) -> String {

@@ -35,6 +35,7 @@ pub(crate) fn water_in_tank(
             initial_velocity_m_s: [0.0; 3],
         }],
         resolved_bodies: vec![],
+        wave_makers: vec![],
         params: IsphParams::default(),
     }
 }

@@ -29,6 +29,11 @@ pub(crate) struct WallFace {
     /// For each polygon edge k (vertex k → k+1): in-plane unit normal pointing out of the
     /// polygon.
     pub edge_normals: Vec<[f64; 3]>,
+    /// Velocity of the face along `normal`, m/s (0 but for a piston wave maker).
+    pub speed: f64,
+    /// Acceleration of the face along `normal` over the current step, m/s² (0 but for a
+    /// piston wave maker).
+    pub accel: f64,
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -53,6 +58,8 @@ impl WallFace {
             owner,
             vertices: Vec::new(),
             edge_normals: Vec::new(),
+            speed: 0.0,
+            accel: 0.0,
         }
     }
 
@@ -83,6 +90,8 @@ impl WallFace {
             owner,
             vertices,
             edge_normals,
+            speed: 0.0,
+            accel: 0.0,
         }
     }
 
@@ -130,11 +139,25 @@ impl WallFace {
         axpy(x, -2.0 * s, self.normal)
     }
 
-    /// Image velocity of a fixed wall with slip ratio `slip` (fluid-isph.md §4.3 item 6 with
-    /// v_w = 0): v' = −v_n + (2s − 1) v_t. s = 1 gives the mirror (free slip), s = 0 reverses
-    /// the whole velocity (no slip).
+    /// Image velocity with slip ratio `slip` (fluid-isph.md §4.3 item 6) across a wall moving
+    /// along its normal at `speed` U: v' − U n = −(v_n − U) n + (2s − 1) v_t, so the mean of v
+    /// and v' across the face moves with the wall. s = 1 gives the mirror (free slip), s = 0
+    /// reverses the velocity relative to the wall (no slip).
     #[inline(always)]
     pub fn image_velocity(&self, v: [f64; 3], slip: f64) -> [f64; 3] {
+        let r = self.reflect_vector(v, slip);
+        if self.speed == 0.0 {
+            r
+        } else {
+            axpy(r, 2.0 * self.speed, self.normal)
+        }
+    }
+
+    /// The image map of a fixed wall, v' = −v_n + (2s − 1) v_t: [`WallFace::image_velocity`]
+    /// without the wall's own velocity, for perturbation fields (`crate::self_induced`) that
+    /// the wall's motion does not drive.
+    #[inline(always)]
+    pub fn reflect_vector(&self, v: [f64; 3], slip: f64) -> [f64; 3] {
         let vn = dot(v, self.normal);
         let vt = axpy(v, -vn, self.normal);
         let k = 2.0 * slip - 1.0;
@@ -208,6 +231,24 @@ mod tests {
         // Free slip mirrors, no slip reverses.
         assert_eq!(f.image_velocity([1.0, 2.0, 3.0], 1.0), [1.0, 2.0, -3.0]);
         assert_eq!(f.image_velocity([1.0, 2.0, 3.0], 0.0), [-1.0, -2.0, -3.0]);
+        // A wall moving at U = 0.5 along its normal: relative to it, the same maps; the mean
+        // normal velocity across the face is the wall's, and water moving with the wall is
+        // its own image.
+        let mut moving = f.clone();
+        moving.speed = 0.5;
+        assert_eq!(
+            moving.image_velocity([1.0, 2.0, 3.0], 1.0),
+            [1.0, 2.0, -2.0]
+        );
+        assert_eq!(
+            moving.image_velocity([1.0, 2.0, 3.0], 0.0),
+            [-1.0, -2.0, -2.0]
+        );
+        assert_eq!(moving.image_velocity([0.0, 0.0, 0.5], 0.0), [0.0, 0.0, 0.5]);
+        assert_eq!(
+            moving.reflect_vector([1.0, 2.0, 3.0], 1.0),
+            [1.0, 2.0, -3.0]
+        );
     }
 
     #[test]

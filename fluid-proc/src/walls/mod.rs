@@ -18,8 +18,10 @@
 //! the divergence, the viscous term (slip-ratio image velocities) and the point sampling.
 
 pub(crate) mod geometry;
+pub(crate) mod piston;
 
 use geometry::{FaceOwner, WallFace, segment_hits_box};
+use piston::PistonMotion;
 
 use crate::linalg3::{axpy, dot, norm2, sub};
 use crate::neighbours::grid::Grid;
@@ -54,14 +56,30 @@ enum Blocker {
     Face(usize),
 }
 
+/// A tank face driven as a piston wave maker ([`piston`]).
+#[derive(Debug, Clone)]
+struct Piston {
+    /// Index in [`Walls::faces`].
+    face: usize,
+    /// Tank face 0..4 in the order [x_min, x_max, y_min, y_max].
+    tank_face: usize,
+    /// The face's coordinate along its axis at rest, m.
+    rest: f64,
+    motion: PistonMotion,
+}
+
 /// All walls of the scene.
 #[derive(Debug, Clone)]
 pub(crate) struct Walls {
     pub faces: Vec<WallFace>,
     orthogonal: Vec<bool>,
+    /// The tank's faces where they are now (a piston's face moves), m.
     tank_min: [f64; 3],
     tank_max: [f64; 3],
+    /// Each tank face's velocity along its inward normal, m/s (a piston's; 0 otherwise).
+    tank_speed: [f64; 6],
     tank_closed: [bool; 6],
+    pistons: Vec<Piston>,
     obstacles: Vec<([f64; 3], [f64; 3])>,
     /// For each obstacle, the resolved body (`boundary = "walls"`) it is, if any.
     obstacle_body: Vec<Option<u16>>,
@@ -162,6 +180,30 @@ impl Walls {
                 FaceOwner::Polygon(pi),
             ));
         }
+        let g = setup.gravity_m_s2.iter().map(|c| c * c).sum::<f64>().sqrt();
+        let pistons = setup
+            .wave_makers
+            .iter()
+            .map(|w| {
+                let k = w.face.index();
+                let owner = FaceOwner::Tank(k as u8);
+                let motion = PistonMotion::of(w, g);
+                let axis = k / 2;
+                Piston {
+                    face: faces
+                        .iter()
+                        .position(|f| f.owner == owner)
+                        .expect("a wave maker's face is a closed tank face (FluidSetup::validate)"),
+                    tank_face: k,
+                    rest: if k % 2 == 0 {
+                        t.min_m[axis]
+                    } else {
+                        t.max_m[axis]
+                    },
+                    motion,
+                }
+            })
+            .collect();
         let nf = faces.len();
         let mut orthogonal = vec![false; nf * nf];
         for a in 0..nf {
@@ -176,7 +218,9 @@ impl Walls {
             orthogonal,
             tank_min: t.min_m,
             tank_max: t.max_m,
+            tank_speed: [0.0; 6],
             tank_closed: closed,
+            pistons,
             obstacles,
             obstacle_body,
             convex_edge_support: setup.params.convex_edge_support,
@@ -211,7 +255,13 @@ impl Walls {
                         || cy + 1 == grid.dims[1]
                         || cz + 1 == grid.dims[2];
                     for (fi, f) in self.faces.iter().enumerate() {
-                        if boundary || f.distance(c) < reach {
+                        // A piston's face is a candidate wherever its stroke takes it.
+                        let stroke = self
+                            .pistons
+                            .iter()
+                            .find(|p| p.face == fi)
+                            .map_or(0.0, |p| p.motion.max_displacement());
+                        if boundary || f.distance(c) < reach + stroke {
                             self.cell_faces.push(fi as u16);
                             if !matches!(f.owner, FaceOwner::Tank(_) | FaceOwner::Obstacle(_)) {
                                 self.cell_blocks.push(Blocker::Face(fi));
@@ -294,6 +344,78 @@ impl Walls {
     #[inline]
     pub fn transform_velocity(&self, near: &NearPlanes, mask: u8, v: [f64; 3]) -> [f64; 3] {
         self.map_velocity(near, mask, v, self.slip)
+    }
+
+    /// Applies the fixed-wall mirror of `mask` to a vector (normal component reversed,
+    /// tangential copied), ignoring the walls' own motion: for perturbation fields that the
+    /// walls' motion does not drive (`crate::self_induced`).
+    #[inline]
+    pub fn reflect_vector(&self, near: &NearPlanes, mask: u8, mut v: [f64; 3]) -> [f64; 3] {
+        for b in 0..near.n as usize {
+            if mask & (1 << b) != 0 {
+                v = self.faces[near.ids[b] as usize].reflect_vector(v, 1.0);
+            }
+        }
+        v
+    }
+
+    /// Whether some face moves (a piston wave maker).
+    #[inline(always)]
+    pub fn has_moving_faces(&self) -> bool {
+        !self.pistons.is_empty()
+    }
+
+    /// The acceleration of the walls of `mask` over the current step, m/s²: the sum of the
+    /// moving faces' accelerations (each along its normal; the faces of a product are
+    /// orthogonal, so each component belongs to one face). The image pressure of a fluid
+    /// particle across them is the continuation p_j' = p_j + ρ0 (g − a_w)·(x_j' − x_j) of
+    /// the momentum balance ∂p/∂n = ρ0 (g − a_w)·n at a wall accelerating at a_w.
+    #[inline]
+    pub fn image_acceleration(&self, near: &NearPlanes, mask: u8) -> [f64; 3] {
+        let mut a = [0.0; 3];
+        for b in 0..near.n as usize {
+            if mask & (1 << b) != 0 {
+                let f = &self.faces[near.ids[b] as usize];
+                a = axpy(a, f.accel, f.normal);
+            }
+        }
+        a
+    }
+
+    /// Sets the pistons' velocity U(t) and their acceleration (U(t + Δt) − U(t))/Δt for the
+    /// step t → t + Δt (the faces stay at X(t), where [`Walls::move_to`] put them). With this
+    /// pair the PPE's mirrored v* (relative to U(t)) and the image pressure's −ρ0 a_w step
+    /// give the corrected velocity the wall's U(t + Δt) at the face (docs/isph.md, "Piston
+    /// wave maker").
+    pub fn prepare_step(&mut self, t: f64, dt: f64) {
+        for p in &self.pistons {
+            let (_, u0) = p.motion.at(t);
+            let (_, u1) = p.motion.at(t + dt);
+            let f = &mut self.faces[p.face];
+            f.speed = u0;
+            f.accel = (u1 - u0) / dt;
+            self.tank_speed[p.tank_face] = u0;
+        }
+    }
+
+    /// Moves the pistons to X(t) with velocity U(t).
+    pub fn move_to(&mut self, t: f64) {
+        for p in &self.pistons {
+            let (x, u) = p.motion.at(t);
+            let axis = p.tank_face / 2;
+            let f = &mut self.faces[p.face];
+            // x along the inward normal: +axis for a min face, −axis for a max face.
+            let at = p.rest + x * f.normal[axis];
+            f.point[axis] = at;
+            f.speed = u;
+            f.accel = 0.0;
+            if p.tank_face % 2 == 0 {
+                self.tank_min[axis] = at;
+            } else {
+                self.tank_max[axis] = at;
+            }
+            self.tank_speed[p.tank_face] = u;
+        }
     }
 
     /// Applies the mirror reflections of `mask` to a velocity (normal component reversed,
@@ -463,14 +585,15 @@ impl Walls {
         let mut acted = false;
         let mut body = None;
         for k in 0..3 {
+            // A moving (piston) face leaves the particle at least its own normal velocity.
             if self.tank_closed[2 * k] && x[k] < self.tank_min[k] + dm {
                 x[k] = self.tank_min[k] + dm;
-                v[k] = v[k].max(0.0);
+                v[k] = v[k].max(self.tank_speed[2 * k]);
                 acted = true;
             }
             if self.tank_closed[2 * k + 1] && x[k] > self.tank_max[k] - dm {
                 x[k] = self.tank_max[k] - dm;
-                v[k] = v[k].min(0.0);
+                v[k] = v[k].min(-self.tank_speed[2 * k + 1]);
                 acted = true;
             }
         }

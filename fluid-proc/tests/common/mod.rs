@@ -35,6 +35,7 @@ pub fn scene(d: f64, tank: [f64; 3], water: WaterBlock, params: IsphParams) -> F
         polygons: vec![],
         water: vec![water],
         resolved_bodies: vec![],
+        wave_makers: vec![],
         params,
     }
 }

@@ -46,9 +46,10 @@ pub struct Probe {
 }
 
 /// Every kind with the keys it takes besides `name` and `kind`.
-const KINDS: [(&str, &[&str]); 7] = [
+const KINDS: [(&str, &[&str]); 8] = [
     ("surge_front", &[]),
     ("column_height", &["x_max_m"]),
+    ("water_level", &["position_m"]),
     ("pressure", &["position_m"]),
     ("face_pressure", &["body", "position_m"]),
     ("velocity", &["position_m", "component"]),
@@ -99,6 +100,9 @@ impl TryFrom<toml::Table> for Probe {
             "column_height" => ProbeKind::ColumnHeight {
                 x_max_m: take(t, "x_max_m")?,
             },
+            "water_level" => ProbeKind::WaterLevel {
+                position_m: take(t, "position_m")?,
+            },
             "pressure" => ProbeKind::Pressure {
                 position_m: take(t, "position_m")?,
             },
@@ -134,6 +138,13 @@ pub enum ProbeKind {
     ColumnHeight {
         /// Width of the band at the back wall, m.
         x_max_m: f64,
+    },
+    /// Fluid: height z of the water surface above a point (x, y) of the floor, a wave gauge:
+    /// the tank floor's z plus the depth of the water column there, from a horizontal kernel
+    /// average of the particle volumes, m.
+    WaterLevel {
+        /// The gauge's (x, y), m.
+        position_m: [f64; 2],
     },
     /// Fluid: pressure at a point, Pa.
     Pressure {

@@ -132,3 +132,46 @@ fn glob_patterns_match_names() {
     assert_eq!(case.output.forces_members, ["*"]);
     assert!(case.output.writes_forces_of("anything"));
 }
+
+/// `[[fluid.wave_maker]]` (a table or a solitary wave) and the `water_level` probe parse; a
+/// face that is not a side face, an unknown key and a gauge without its position are named.
+#[test]
+fn wave_makers_and_water_level_gauges_parse() {
+    let text = minimal()
+        + r#"
+    [[fluid.wave_maker]]
+    face = "x_min"
+    time_s = [0.0, 1.0]
+    displacement_m = [0.0, 0.1]
+    [[fluid.wave_maker]]
+    face = "y_max"
+    solitary = { height_m = 0.02, depth_m = 0.1 }
+    [[probe]]
+    name = "gauge"
+    kind = "water_level"
+    position_m = [0.5, 0.25]
+"#;
+    let case = Case::parse(&text).unwrap();
+    let w = &case.fluid.as_ref().unwrap().wave_makers;
+    assert_eq!(w[0].face, TankFace::XMin);
+    assert_eq!(w[0].displacement_m, vec![0.0, 0.1]);
+    assert_eq!(w[1].face.index(), 3);
+    let s = w[1].solitary.as_ref().unwrap();
+    assert_eq!((s.height_m, s.depth_m, s.start_s), (0.02, 0.1, 0.0));
+    assert_eq!(
+        case.probes[2].kind,
+        ProbeKind::WaterLevel {
+            position_m: [0.5, 0.25]
+        }
+    );
+    let err = |text: String| Case::parse(&text).unwrap_err().to_string();
+    let e = err(text.replace("\"y_max\"", "\"z_min\""));
+    assert!(e.contains("fluid.wave_maker[1].face"), "{e}");
+    let e = err(text.replace("depth_m = 0.1 }", "depth_m = 0.1, period_s = 1 }"));
+    assert!(e.contains("fluid.wave_maker[1].solitary.period_s"), "{e}");
+    let e = err(text.replace("position_m = [0.5, 0.25]", ""));
+    assert!(
+        e.starts_with("key `probe[2].position_m`: required key"),
+        "{e}"
+    );
+}

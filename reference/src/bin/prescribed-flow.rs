@@ -169,6 +169,7 @@ impl Participant for PrescribedFlow {
                 // the water fills the tank up to the flat surface
                 ProbeKind::SurgeFront => self.front_x,
                 ProbeKind::ColumnHeight { .. } => h - self.floor_z,
+                ProbeKind::WaterLevel { .. } => h,
                 ProbeKind::Pressure { position_m } | ProbeKind::FacePressure { position_m, .. } => {
                     self.density * self.gravity * (h - position_m[2]).max(0.0)
                 }
