@@ -212,11 +212,13 @@ fn crest(t: &[f64], eta: &[f64]) -> (f64, f64) {
 }
 
 /// The solitary wave (cases/solitary_wave in-process): H/h = 0.2 in h = 0.2 m, d =
-/// h/20, Goring's paddle, 3.1 s. Against the first-order solitary wave η = H sech²(k(x − ct)):
-/// the celerity between the gauges at 7.5 h and 12.5 h within 2 % of c = √(g(h + H)); the crest
-/// at 10 h within 5 % of H; the shape there, the RMS over the crest ± 2 h against H sech²
-/// (centred on the measured crest), within 5 % of H. Measured (docs/isph.md §3.3): −1.8 %,
-/// −0.2 %, 2.0 %. About 7 minutes on 2 cores.
+/// h/20, Goring's paddle, 3.5 s. Against the first-order solitary wave η = H sech²(k(x − ct)):
+/// the celerity, a least-squares line of crest arrival against x over the gauges at 7.5, 10,
+/// 12.5 and 15 h (as `docs/scripts/solitary_wave.py --from-m 1.5`), within 2 % of
+/// c = √(g(h + H)); the crest at 10 h within 5 % of H; the shape there, the RMS over the crest
+/// ± 2 h against H sech² (centred on the measured crest), within 5 % of H. Measured
+/// (docs/isph.md §3.3): −1.8 %, −0.2 %, 2.0 %: the celerity is within its bound by little
+/// (over 7.5–12.5 h alone it reads −2.0 %). About 8 minutes on 2 cores.
 #[test]
 #[ignore]
 fn solitary_wave_from_goring_paddle() {
@@ -238,21 +240,30 @@ fn solitary_wave_from_goring_paddle() {
     let dt = 1e-3;
     setup.dt_s = dt;
     let mut f = Fluid::new(setup).unwrap();
-    let gauges = [1.5, 2.0, 2.5];
+    let gauges = [1.5, 2.0, 2.5, 3.0];
     let (mut t, mut eta) = (Vec::new(), vec![Vec::new(); gauges.len()]);
-    for step in 1..=3100 {
+    for _ in 0..3500 {
         f.step(dt).unwrap();
-        if step % 5 == 0 {
-            t.push(f.time_s());
-            for (e, x) in eta.iter_mut().zip(gauges) {
-                e.push(f.water_level_m([x, 0.02]) - h);
-            }
+        t.push(f.time_s());
+        for (e, x) in eta.iter_mut().zip(gauges) {
+            e.push(f.water_level_m([x, 0.02]) - h);
         }
     }
     let c = (G * (h + height)).sqrt();
     let k = (3.0 * height / (4.0 * h * h * h)).sqrt();
     let crests: Vec<(f64, f64)> = eta.iter().map(|e| crest(&t, e)).collect();
-    let celerity = (gauges[2] - gauges[0]) / (crests[2].0 - crests[0].0);
+    let n = gauges.len() as f64;
+    let (mx, mt) = (
+        gauges.iter().sum::<f64>() / n,
+        crests.iter().map(|c| c.0).sum::<f64>() / n,
+    );
+    let slope = gauges
+        .iter()
+        .zip(&crests)
+        .map(|(x, c)| (x - mx) * (c.0 - mt))
+        .sum::<f64>()
+        / gauges.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+    let celerity = 1.0 / slope;
     let (tc, top) = crests[1];
     let window: Vec<f64> = t
         .iter()
