@@ -572,11 +572,21 @@ impl FluidSetup {
             let length = t.max_m[axis] - t.min_m[axis];
             let room = length - 2.0 * re;
             if stroke > room {
+                // A solitary wave's stroke √(16 H h / 3) grows with both of its keys.
+                let (key, what) = if w.solitary.is_some() {
+                    (
+                        format!("{name}.solitary"),
+                        "the stroke √(16 H h / 3) of height_m and depth_m",
+                    )
+                } else {
+                    (format!("{name}.displacement_m"), "the largest displacement")
+                };
                 return Err(invalid(
-                    &format!("{name}.displacement_m"),
+                    &key,
                     stroke,
                     &format!(
-                        "the piston would come within r_e of the opposite face: at most {room} m"
+                        "{what} would bring the piston within r_e of the opposite face: at most \
+                         {room} m"
                     ),
                 ));
             }

@@ -4,8 +4,9 @@
 //! The depth of the water column is the horizontal kernel average of the particle volumes,
 //! D(x, y) = Σ_j V_j w(|(x, y) − (x_j, y_j)|), with w the two-dimensional Wendland C2 kernel
 //! (Wendland 1995; ∫ w dA = 1) of radius R = 4 d. A column of n particles on the lattice then
-//! reads n d to within the kernel's lattice error, ±0.1 % for R = 4 d (it is ±1.5 % for the
-//! solver's own r_e = 2.4 d: `gauge_reads_a_resting_column_to_a_thousandth`). Near a side wall
+//! reads n d to within the kernel's lattice error, ±0.12 % for R = 4 d by direct summation over
+//! the gauge's offsets against the lattice (±1.5 % for the solver's own r_e = 2.4 d; test
+//! `gauge_reads_a_resting_column_to_a_thousandth`). Near a side wall
 //! the particles' mirror images across it (the reflection group of the side walls, so a channel
 //! narrower than R is covered too) complete the kernel; across a periodic axis, the minimum
 //! image. The level is the tank floor's z plus D. It assumes a flat floor under the gauge
@@ -20,8 +21,8 @@ use crate::walls::geometry::FaceOwner;
 /// Kernel radius of the gauge over the particle diameter.
 pub(crate) const GAUGE_RADIUS_OVER_D: f64 = 4.0;
 
-/// Most images along one axis (a tank at least 2 d wide, `FluidSetup::validate`, has at most
-/// 2 (2R/2L + 1) = 10 for R = 4 d).
+/// Most images along one axis: a strip of width L ≥ 2 d (`FluidSetup::validate`) has at most
+/// 2 (⌊R/L⌋ + 1) = 6 within R = 4 d of a point; 10 leaves room.
 const MAX_IMAGES: usize = 10;
 
 /// The coordinates along one horizontal axis at which particle coordinate `c` (and its wall

@@ -398,7 +398,9 @@ impl Walls {
         }
     }
 
-    /// Moves the pistons to X(t) with velocity U(t).
+    /// Moves the pistons to X(t) with velocity U(t) and no acceleration: until the next step's
+    /// [`Walls::prepare_step`] (the acceleration over that step depends on its Δt), samples and
+    /// probes read the image pressure across a piston without the −ρ0 a_w step.
     pub fn move_to(&mut self, t: f64) {
         for p in &self.pistons {
             let (x, u) = p.motion.at(t);
