@@ -2,7 +2,7 @@
 //! fast scenarios (a stable and a refused time step for the fluid and for the structure, the
 //! hydrostatic tank for 1 s, the violent
 //! column, a dry member, a NaN injected into a sample, determinism, a floating log for 1 s, a
-//! dam break from a jittered start)
+//! dam break from a jittered start, a piston wave maker within and far beyond the CFL limit)
 //! each pass their criterion.
 //! The long versions run with the command in the suite file; their table is docs/stability.md.
 
@@ -19,11 +19,15 @@ fn stability_quick_mode_passes_every_criterion() {
         .lines()
         .filter(|l| l.starts_with("| ") && !l.starts_with("| scenario"))
         .collect();
-    assert_eq!(rows.len(), 12, "{stdout}");
+    assert_eq!(rows.len(), 14, "{stdout}");
     assert!(rows.iter().all(|r| r.ends_with("| yes |")), "{stdout}");
     // The refused time step names the limit, the injected NaN the participant and the step.
     assert!(
         stdout.contains("exceeds the cfl stability limit"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("the piston moves at up to 75.0000 m/s"),
         "{stdout}"
     );
     assert!(
