@@ -189,8 +189,8 @@ fn check_box(name: &str, min: [f64; 3], max: [f64; 3]) -> Result<(), FluidError>
 }
 
 /// A wave maker's displacement table: two or more nodes, times finite and strictly
-/// increasing, displacements finite, the first 0 and none negative; its largest displacement.
-fn check_table(name: &str, t: &[f64], x: &[f64]) -> Result<f64, FluidError> {
+/// increasing, displacements finite, the first 0 and none negative.
+fn check_table(name: &str, t: &[f64], x: &[f64]) -> Result<(), FluidError> {
     if t.len() != x.len() {
         return Err(invalid(
             &format!("{name}.displacement_m"),
@@ -227,7 +227,7 @@ fn check_table(name: &str, t: &[f64], x: &[f64]) -> Result<f64, FluidError> {
             "the piston starts at the tank face: the first displacement must be 0",
         ));
     }
-    Ok(x.iter().fold(0.0, |a: f64, &b| a.max(b)))
+    Ok(())
 }
 
 fn inside_box(x: [f64; 3], min: [f64; 3], max: [f64; 3]) -> bool {
@@ -548,7 +548,7 @@ impl FluidSetup {
                     "has a wave maker already",
                 ));
             }
-            let stroke = match (
+            match (
                 &w.solitary,
                 w.time_s.is_empty() && w.displacement_m.is_empty(),
             ) {
@@ -568,7 +568,8 @@ impl FluidSetup {
                 }
                 (Some(s), true) => self.check_solitary(&name, s)?,
                 (None, false) => check_table(&name, &w.time_s, &w.displacement_m)?,
-            };
+            }
+            let stroke = w.stroke_bound_m();
             let length = t.max_m[axis] - t.min_m[axis];
             let room = length - 2.0 * re;
             if stroke > room {
@@ -621,8 +622,8 @@ impl FluidSetup {
         Ok(())
     }
 
-    /// A solitary wave's height and depth; its stroke (the long-time 2H/(k h), Goring 1978).
-    fn check_solitary(&self, name: &str, s: &SolitaryWave) -> Result<f64, FluidError> {
+    /// A solitary wave's height, depth and start.
+    fn check_solitary(&self, name: &str, s: &SolitaryWave) -> Result<(), FluidError> {
         let key = |k: &str| format!("{name}.solitary.{k}");
         if !(s.depth_m.is_finite() && s.depth_m > 0.0) {
             return Err(invalid(
@@ -655,8 +656,7 @@ impl FluidSetup {
                 "a solitary wave needs gravity",
             ));
         }
-        let k = (3.0 * s.height_m / (4.0 * s.depth_m.powi(3))).sqrt();
-        Ok(2.0 * s.height_m / (k * s.depth_m))
+        Ok(())
     }
 
     /// The boxes whose faces are walls (mirror images, safety net, thin-wall blocking): the

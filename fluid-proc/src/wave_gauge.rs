@@ -14,9 +14,9 @@
 
 use rayon::prelude::*;
 
+use crate::body_force::SUM_CHUNK;
 use crate::fluid::Fluid;
 use crate::particles::ParticleKind;
-use crate::walls::geometry::FaceOwner;
 
 /// Kernel radius of the gauge over the particle diameter.
 pub(crate) const GAUGE_RADIUS_OVER_D: f64 = 4.0;
@@ -70,18 +70,7 @@ impl Fluid {
         let r = GAUGE_RADIUS_OVER_D * self.d;
         let norm = 7.0 / (std::f64::consts::PI * r * r);
         // The side walls where they stand now (a piston moves its face).
-        let mut lo = [self.tank_min[0], self.tank_min[1]];
-        let mut hi = [self.tank_max[0], self.tank_max[1]];
-        for f in &self.walls.faces {
-            if let FaceOwner::Tank(k @ 0..4) = f.owner {
-                let axis = k as usize / 2;
-                if k % 2 == 0 {
-                    lo[axis] = f.point[axis];
-                } else {
-                    hi[axis] = f.point[axis];
-                }
-            }
-        }
+        let (lo, hi) = self.walls.tank_bounds();
         let per = &self.grid.periodic;
         let strip = |k: usize| {
             if per.axes[k] {
@@ -91,30 +80,39 @@ impl Fluid {
             }
         };
         let (sx, sy) = (strip(0), strip(1));
-        let sum: f64 = self
-            .parts
-            .x
-            .par_iter()
-            .zip(self.parts.kind.par_iter())
-            .filter(|(_, k)| **k == ParticleKind::Fluid)
-            .map(|(x, _)| {
-                let mut w = 0.0;
-                let (xs, nx) = axis_images(x[0], at[0], r, sx.0, sx.1);
-                if nx == 0 {
-                    return 0.0;
-                }
-                let (ys, ny) = axis_images(x[1], at[1], r, sy.0, sy.1);
-                for &y in &ys[..ny] {
-                    for &xi in &xs[..nx] {
-                        let q = ((xi - at[0]).powi(2) + (y - at[1]).powi(2)).sqrt() / r;
-                        if q < 1.0 {
-                            w += (1.0 - q).powi(4) * (1.0 + 4.0 * q);
-                        }
+        let weight = |x: &[f64; 3]| {
+            let mut w = 0.0;
+            let (xs, nx) = axis_images(x[0], at[0], r, sx.0, sx.1);
+            if nx == 0 {
+                return 0.0;
+            }
+            let (ys, ny) = axis_images(x[1], at[1], r, sy.0, sy.1);
+            for &y in &ys[..ny] {
+                for &xi in &xs[..nx] {
+                    let q = ((xi - at[0]).powi(2) + (y - at[1]).powi(2)).sqrt() / r;
+                    if q < 1.0 {
+                        w += (1.0 - q).powi(4) * (1.0 + 4.0 * q);
                     }
                 }
-                w
-            })
-            .sum();
+            }
+            w
+        };
+        // In fixed chunks added in order, so that the level does not depend on rayon's split
+        // (`body_force::SUM_CHUNK`, as `Fluid::volume_m3`): a rerun or a resumed run writes
+        // the same probes.csv.
+        let p = &self.parts;
+        let chunks: Vec<f64> =
+            p.x.par_chunks(SUM_CHUNK)
+                .zip(p.kind.par_chunks(SUM_CHUNK))
+                .map(|(xs, ks)| {
+                    xs.iter()
+                        .zip(ks)
+                        .filter(|(_, k)| **k == ParticleKind::Fluid)
+                        .map(|(x, _)| weight(x))
+                        .sum::<f64>()
+                })
+                .collect();
+        let sum: f64 = chunks.iter().sum();
         self.tank_min[2] + norm * self.volume * sum
     }
 }

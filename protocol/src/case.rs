@@ -223,6 +223,22 @@ pub struct WaveMaker {
     pub solitary: Option<SolitaryWave>,
 }
 
+impl WaveMaker {
+    /// The largest displacement, m: the table's largest value, or for a solitary wave the
+    /// paddle's long-time stroke 2H/(k h) = √(16 H h / 3), k = √(3H/(4h³)) (Goring 1978),
+    /// which bounds the stroke the paddle makes (0 for a height or depth that is not > 0).
+    /// The bound both the coordinator's and the fluid's checks of the swept region use.
+    pub fn stroke_bound_m(&self) -> f64 {
+        match &self.solitary {
+            Some(s) if s.height_m > 0.0 && s.depth_m > 0.0 => {
+                (16.0 * s.height_m * s.depth_m / 3.0).sqrt()
+            }
+            Some(_) => 0.0,
+            None => self.displacement_m.iter().fold(0.0, |a: f64, &b| a.max(b)),
+        }
+    }
+}
+
 /// A side face of the tank.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -2,23 +2,9 @@
 //! fluid checks the rest (`fluid-proc --check`: faces, tables, the CFL limit of the piston's
 //! speed, obstacles and resolved bodies in the stroke).
 
-use protocol::case::{Case, WaveMaker};
+use protocol::case::Case;
 
 use super::{Problems, limits};
-
-/// The largest displacement of a wave maker, m: the table's largest value, or for a solitary
-/// wave the paddle's long-time stroke 2H/(k h), k = √(3H/(4h³)) (Goring 1978), which bounds
-/// the stroke the paddle makes.
-fn stroke(w: &WaveMaker) -> f64 {
-    match &w.solitary {
-        Some(s) if s.height_m > 0.0 && s.depth_m > 0.0 => {
-            let k = (3.0 * s.height_m / (4.0 * s.depth_m.powi(3))).sqrt();
-            2.0 * s.height_m / (k * s.depth_m)
-        }
-        Some(_) => 0.0,
-        None => w.displacement_m.iter().fold(0.0, |a: f64, &b| a.max(b)),
-    }
-}
 
 /// Every member's axis must stay r_e = 2.4 d clear of the region a piston sweeps (its face
 /// from rest to the largest displacement): the piston is a wall the structure does not know.
@@ -31,7 +17,7 @@ pub(super) fn wave_makers(case: &Case, p: &mut Problems) {
     for (wi, w) in f.wave_makers.iter().enumerate() {
         let k = w.face.index();
         let axis = k / 2;
-        let s = stroke(w);
+        let s = w.stroke_bound_m();
         let swept = |v: f64| {
             if k % 2 == 0 {
                 v < lo[axis] + s + re

@@ -240,6 +240,11 @@ impl Walls {
     fn build_cell_candidates(&mut self, grid: &Grid) {
         let half_diag = 0.5 * 3f64.sqrt() * grid.cell.iter().fold(0.0, |a: f64, &c| a.max(c));
         let reach = self.re + half_diag + self.half_skin + 1e-12;
+        // A piston's face is a candidate wherever its stroke takes it.
+        let mut stroke = vec![0.0; self.faces.len()];
+        for p in &self.pistons {
+            stroke[p.face] = p.motion.max_displacement();
+        }
         self.cell_face_ptr = vec![0];
         self.cell_block_ptr = vec![0];
         for cz in 0..grid.dims[2] {
@@ -255,13 +260,7 @@ impl Walls {
                         || cy + 1 == grid.dims[1]
                         || cz + 1 == grid.dims[2];
                     for (fi, f) in self.faces.iter().enumerate() {
-                        // A piston's face is a candidate wherever its stroke takes it.
-                        let stroke = self
-                            .pistons
-                            .iter()
-                            .find(|p| p.face == fi)
-                            .map_or(0.0, |p| p.motion.max_displacement());
-                        if boundary || f.distance(c) < reach + stroke {
+                        if boundary || f.distance(c) < reach + stroke[fi] {
                             self.cell_faces.push(fi as u16);
                             if !matches!(f.owner, FaceOwner::Tank(_) | FaceOwner::Obstacle(_)) {
                                 self.cell_blocks.push(Blocker::Face(fi));
@@ -357,6 +356,11 @@ impl Walls {
             }
         }
         v
+    }
+
+    /// The tank's lower and upper corners where its faces stand now (a piston moves its face).
+    pub fn tank_bounds(&self) -> ([f64; 3], [f64; 3]) {
+        (self.tank_min, self.tank_max)
     }
 
     /// Whether some face moves (a piston wave maker).
